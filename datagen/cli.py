@@ -65,6 +65,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="fault type, one of the list below (default: %(default)s)")
     sim.add_argument("--set", dest="settings", action="append", type=_key_value, default=[], metavar="KEY=VALUE",
                      help="a fault, scenario or machine value; repeatable, see below")
+    sim.add_argument("--fidelity", default="lpm", choices=("lpm", "cms"),
+                     help="lpm: lumped-parameter model; cms: finite-element casing and shafts, Craig-Bampton "
+                          "reduced (the first run reduces the casing, minutes, and caches it) (default: %(default)s)")
+    sim.add_argument("--virtual-sensor", default="recovery", choices=("recovery", "impulse_response"),
+                     help="cms: accelerations recovered from the reduced casing, or the bearing forces convolved "
+                          "with impulse responses of the full casing (default: %(default)s)")
     sim.add_argument("--duration", type=_positive_float, default=1.0, metavar="S",
                      help="recorded duration in seconds (default: %(default)s)")
     sim.add_argument("--seed", type=_non_negative_int, default=0, metavar="N",
@@ -249,7 +255,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 def _simulate(args: argparse.Namespace) -> int:
     from .io import write_recording
-    from .sim.simulate import SimulationError, default_scenario, simulate
+    from .sim.simulate import Settings, SimulationError, default_scenario, simulate
 
     fault, scenario, machine_overrides = _split_settings(args.settings)
     for path in (args.out, args.plot):
@@ -259,7 +265,8 @@ def _simulate(args: argparse.Namespace) -> int:
     scenario = default_scenario(machine, args.fault, fault, **scenario)
     start = time.perf_counter()
     try:
-        rec = simulate(machine, scenario, args.duration, args.seed)
+        rec = simulate(machine, scenario, args.duration, args.seed,
+                       Settings(fidelity=args.fidelity, virtual_sensor=args.virtual_sensor))
     except SimulationError as e:
         print(f"datagen: simulation failed: {e}", file=sys.stderr)
         return 1
@@ -284,7 +291,8 @@ def _summary(args: argparse.Namespace, machine: str, rec, wall: float) -> str:
     written = f"{args.out}" + (f" and {args.plot}" if args.plot else "")
     return (
         f"Simulated {rec.duration:g} s of {machine} ({rec.labels['fault_type']}, "
-        f"{rec.labels['speed_hz']:g} Hz, {rec.labels['load_nm']:g} N·m, seed {rec.seed}) at fs {rec.fs:g} Hz "
+        f"{rec.labels['speed_hz']:g} Hz, {rec.labels['load_nm']:g} N·m, seed {rec.seed}, fidelity {args.fidelity}) "
+        f"at fs {rec.fs:g} Hz "
         f"in {wall:.1f} s wall time; {len(rec.accel)} sensor(s): {sensors}. Wrote {written}."
     )
 

@@ -13,7 +13,7 @@ from cli_runner import run
 
 
 def fake_simulate(calls):
-    def simulate(machine, scenario, duration_s, seed):
+    def simulate(machine, scenario, duration_s, seed, settings=None):
         calls.append((machine, scenario, duration_s, seed))
         n = int(duration_s * machine.operating.fs_out)
         rng = np.random.default_rng(seed)

@@ -108,7 +108,10 @@ ERRORS = [
     (setter("signal/duration_s", 0), "signal.duration_s", "must be > 0"),
     (setter("signal/duration_s", -1.0), "signal.duration_s", "must be > 0"),
     (setter("signal/sensors", ["casing_y"]), "signal.sensors[0]", "not a sensor"),
-    (setter("fidelity", "cms"), "fidelity", "not yet available"),
+    (setter("virtual_sensor", "impulse_response"), "virtual_sensor", "applies to fidelity cms only"),
+    (setter("virtual_sensor", "laser"), "virtual_sensor", "unknown virtual sensor"),
+    (lambda d: (d["machine"].update(preset="bearing_rig"), d.update(fidelity="cms"), d["classes"].pop(2)),
+     "fidelity", "has no cms section"),
     (setter("fidelity", "fem"), "fidelity", "unknown fidelity"),
     (setter("classes/2/name", "healthy"), "classes[2].name", "already the name"),
     (setter("classes/1/type", "bearing_outer"), "classes[1].type", "did you mean 'bearing_outer_race'"),
@@ -200,7 +203,7 @@ def test_every_problem_is_reported_at_once():
     def change(d):
         d["seed"] = -3
         d["signal"]["duration_s"] = 0
-        d["fidelity"] = "cms"
+        d["fidelity"] = "fem"
         d["classes"][1]["size_mm"] = 40.0
         d["classes"][2]["tooth"] = 40
         d["operating_conditions"] = {"speed_hz": -1}

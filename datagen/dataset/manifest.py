@@ -18,7 +18,8 @@ accepted (``speed_hz: "1800 rpm"``, ``size_mm: "0.007 in"``)::
     machine:
       preset: unsw_spur_gearbox      # preset name, or a .yaml path (relative to the manifest)
       overrides: {bearings.output_de.radial_clearance: "4 um"}   # dotted paths, '*' matches one level
-    fidelity: lpm                    # lumped-parameter model ('cms' is planned, not yet available)
+    fidelity: lpm                    # lpm: lumped-parameter model; cms: finite-element casing and shafts
+    # virtual_sensor: recovery       # cms only: recovery (Craig-Bampton rows) or impulse_response
     signal:
       duration_s: 1.0
       fs_out: 48000                  # optional, default the machine's operating.fs_out
@@ -132,10 +133,12 @@ from .sampling import Choice, Distribution, Fixed, Grid, LogUniform, Scaled, Tru
 SCHEMA_VERSION = 1
 SPLITS = ("train", "val", "test")
 FIDELITIES = ("lpm", "cms")
+VIRTUAL_SENSORS = ("recovery", "impulse_response")
 DISTRIBUTIONS = ("fixed", "uniform", "log_uniform", "truncated_normal", "choice", "grid")
 DEG = math.pi / 180.0
 
-TOP_KEYS = ("schema_version", "name", "description", "version", "seed", "output", "machine", "fidelity", "signal",
+TOP_KEYS = ("schema_version", "name", "description", "version", "seed", "output", "machine", "fidelity",
+            "virtual_sensor", "signal",
             "samples_per_class", "total", "classes", "operating_conditions", "noise", "randomize", "splits",
             "indicators", "progression")
 CLASS_KEYS = ("name", "type", "faults", "count", "weight", "description")
@@ -387,6 +390,7 @@ class Manifest:
     machine: str  # preset name or absolute path, for load_machine
     machine_overrides: dict  # fixed overrides, SI, wildcards expanded
     fidelity: str
+    virtual_sensor: str  # cms: "recovery" (Craig-Bampton rows) or "impulse_response" (full-casing IRFs)
     duration_s: float
     fs_out: float
     sensors: tuple[str, ...]
@@ -461,7 +465,8 @@ class Manifest:
             "randomize": {r.path: r.dist.to_dict() for r in self.randomize},
             "splits": self.splits.to_dict(),
             "source_manifest": copy.deepcopy(self.raw),
-        } | ({"indicators": True} if self.indicators else {}) | (
+        } | ({"virtual_sensor": self.virtual_sensor} if self.fidelity == "cms" else {}) | (
+            {"indicators": True} if self.indicators else {}) | (
             {"progression": self.progression.to_dict()} if self.progression else {})
 
     @property
@@ -476,7 +481,8 @@ class Manifest:
         splits = self.split_names
         width = max(len(c.name) for c in self.classes)
         lines = [f"{self.source}: valid manifest {self.name!r} (schema {self.schema_version}, version {self.version})",
-                 f"  machine {self.machine_preset}, fidelity {self.fidelity}, {self.duration_s:g} s at "
+                 f"  machine {self.machine_preset}, fidelity {self.fidelity}"
+                 f"{f' ({self.virtual_sensor})' if self.fidelity == 'cms' else ''}, {self.duration_s:g} s at "
                  f"{self.fs_out:g} Hz, sensors {', '.join(self.sensors)}",
                  f"  {self.n_samples} recordings in {len(self.classes)} classes"
                  + (f" ({self.progression.runs} degradation runs)" if self.progression else "") + ", "
@@ -823,16 +829,22 @@ class _Parser:
         if not isinstance(output, str) or not output.strip():
             self.problem("output", f"expected a path or URL, got {_type(output)} {output!r}")
         fidelity = d.get("fidelity", "lpm")
-        if fidelity == "cms":
-            self.problem("fidelity", "'cms' (finite-element component mode synthesis) is planned but not yet "
-                                     "available; use 'lpm'")
-        elif fidelity not in FIDELITIES:
-            self.problem("fidelity", f"unknown fidelity {fidelity!r}; available: lpm")
+        if fidelity not in FIDELITIES:
+            self.problem("fidelity", f"unknown fidelity {fidelity!r}; available: {', '.join(FIDELITIES)}")
+        virtual_sensor = d.get("virtual_sensor", "recovery")
+        if virtual_sensor not in VIRTUAL_SENSORS:
+            self.problem("virtual_sensor", f"unknown virtual sensor {virtual_sensor!r}; available: "
+                                           f"{', '.join(VIRTUAL_SENSORS)}")
+        elif "virtual_sensor" in d and fidelity != "cms":
+            self.problem("virtual_sensor", "applies to fidelity cms only")
 
         signal = self.mapping(d.get("signal"), "signal", ("duration_s", "fs_out", "sensors", "tacho"),
                               required=("duration_s",)) if "signal" in d else None
         preset, machine_path, overrides = self.parse_machine(d.get("machine"), signal) if "machine" in d else (
             None, None, {})
+        if fidelity == "cms" and self.machine is not None and self.machine.cms is None:
+            self.problem("fidelity", f"machine {preset} has no cms section (finite-element casing and shafts); "
+                                     "use lpm or a preset with one (unsw_spur_gearbox)")
         duration = fs_out = INVALID
         sensors, tacho = (), True
         if signal is not None:
@@ -867,7 +879,7 @@ class _Parser:
         manifest = Manifest(
             schema_version=version, name=name, description=description.strip(), version=str(version_text),
             seed=seed, output=output, machine_preset=preset, machine=machine_path, machine_overrides=overrides,
-            fidelity=fidelity, duration_s=duration, fs_out=float(fs_out), sensors=sensors, tacho=tacho,
+            fidelity=fidelity, virtual_sensor=virtual_sensor, duration_s=duration, fs_out=float(fs_out), sensors=sensors, tacho=tacho,
             classes=tuple(classes), conditions=conditions, noise=noise, randomize=tuple(randomize), splits=splits,
             source=self.source, nominal_machine=self.machine, raw=copy.deepcopy(self.data),
             indicators=indicators is True, progression=progression)

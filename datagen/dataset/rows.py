@@ -11,7 +11,7 @@ import pyarrow as pa
 from ..diagnostics.indicators import MachineInfo, indicator_names, recording_indicators
 from ..machines.load import load_machine
 from ..sim.sensors import coloured_noise, tones
-from ..sim.simulate import simulate
+from ..sim.simulate import Settings, simulate
 from . import storage
 from .spec import SampleSpec
 
@@ -46,7 +46,8 @@ def make_row(spec: SampleSpec, sensors: tuple[str, ...] | None = None, indicator
     columns, see :func:`indicator_columns`), computed on the float32 signals as stored."""
     machine = machine_for(spec)
     scenario = dataclasses.replace(spec.scenario, snr_db=spec.noise.snr_db)
-    rec = simulate(machine, scenario, spec.duration_s, np.random.SeedSequence([spec.seed, spec.index]))
+    rec = simulate(machine, scenario, spec.duration_s, np.random.SeedSequence([spec.seed, spec.index]),
+                   Settings(fidelity=spec.fidelity, virtual_sensor=spec.virtual_sensor))
     rng = np.random.default_rng([spec.seed, spec.index, 2])
     names = list(sensors) if sensors else list(rec.accel)
     t = np.arange(len(rec.tacho)) / rec.fs

@@ -448,7 +448,8 @@ def _spec(manifest, i: int, cls, values: dict, split: str) -> SampleSpec:
     return SampleSpec(
         index=i, sample_id=f"{manifest.name}-{i:07d}", split=split, label=cls.label, label_name=cls.name,
         machine=manifest.machine, machine_overrides=overrides, scenario=Scenario(speed, load, tuple(faults)),
-        duration_s=manifest.duration_s, noise=noise, seed=manifest.seed)
+        duration_s=manifest.duration_s, noise=noise, seed=manifest.seed, fidelity=manifest.fidelity,
+        virtual_sensor=manifest.virtual_sensor)
 
 
 __all__ = ["Distribution", "Fixed", "Uniform", "LogUniform", "TruncatedNormal", "Choice", "Grid", "Scaled",

@@ -46,5 +46,7 @@ class SampleSpec:
     duration_s: float = 1.0
     noise: NoiseSpec = NoiseSpec()
     seed: int = 0  # the manifest seed
+    fidelity: str = "lpm"  # datagen.sim.simulate.Settings.fidelity
+    virtual_sensor: str = "recovery"  # and .virtual_sensor
     run_id: str = "none"  # degradation runs: the run a recording belongs to
     step: int = 0  # and its position in that run

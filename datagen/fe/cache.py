@@ -2,7 +2,8 @@
 
 The key is the SHA-256 of the settings (dataclasses by their fields, in canonical JSON) and of the
 source of this package, so that a change of the meshing or reduction code invalidates old entries.
-Entries are ``.npz`` files of :func:`datagen.fe.matrices_io.write_superelement` in
+Entries are ``.npz`` files of :func:`datagen.fe.matrices_io.write_superelement` (or of the
+``write`` function given to :func:`cached`, e.g. :func:`datagen.fe.frf.write_modal_model`) in
 ``$GEARBOX_DATAGEN_CACHE`` or else ``$XDG_CACHE_HOME/gearbox-datagen/fe`` (``~/.cache/...``).
 Concurrent workers are safe: the first to need an entry computes it under an exclusive file lock
 while the others wait for it, and every entry is written to a temporary file and renamed.
@@ -16,6 +17,7 @@ import json
 import os
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from .matrices_io import read_superelement, write_superelement
 from .model import Superelement
@@ -65,8 +67,14 @@ def cache_key(settings) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def cached(settings, build: Callable[[], Superelement], directory=None) -> Superelement:
-    """The superelement stored under ``settings``, built by ``build()`` and stored if absent."""
+def cached(settings, build: Callable[[], Superelement | Any], directory=None, *,
+           write: Callable[[Path, Any], None] = write_superelement,
+           read: Callable[[Path], Any] = read_superelement) -> Superelement | Any:
+    """The superelement stored under ``settings``, built by ``build()`` and stored if absent.
+
+    ``write(path, obj)`` and ``read(path)`` store and load other payloads (an ``.npz`` file each,
+    as :func:`datagen.fe.frf.write_modal_model` and ``read_modal_model``); ``read`` returns
+    what is stored."""
     root = Path(directory) if directory is not None else cache_dir()
     root.mkdir(parents=True, exist_ok=True)
     key = cache_key(settings)
@@ -76,5 +84,5 @@ def cached(settings, build: Callable[[], Superelement], directory=None) -> Super
             if fcntl is not None:
                 fcntl.flock(lock, fcntl.LOCK_EX)
             if not path.exists():
-                write_superelement(path, build())
-    return read_superelement(path)
+                write(path, build())
+    return read(path)

@@ -271,3 +271,45 @@ def casing_superelement(g: CasingGeometry, element_size: float = 0.0125, order: 
                 "n_modes": n_modes, "f_cut": f_cut, "name": name}
     return cached(settings, lambda: reduce(casing_model(g, element_size, order), hub_boundary(g), name,
                                            n_modes=n_modes, f_cut=f_cut), directory)
+
+
+def casing_modal_model(g: CasingGeometry, sensors: dict[str, tuple[tuple[float, float, float], str]],
+                       element_size: float = 0.0125, order: int = 2, f_max: float = 25e3, directory=None):
+    """The normal modes of the full housing below ``f_max`` (Hz) between the bearing forces and the
+    accelerometers (a :class:`datagen.fe.frf.ModalModel`), for the virtual sensors of "Approach B"
+    (:func:`datagen.fe.frf.force_response`); computed once per geometry, mesh, cut-off and sensor
+    set and cached on disk (:mod:`datagen.fe.cache`; only the rows at the hubs and sensors are
+    kept, so a new sensor set repeats the eigensolution).
+
+    Parameters
+    ----------
+    g, element_size, order : the model, as :func:`casing_model`.
+    sensors : ``{name: (point, comp)}``: an accelerometer reads the translation ``comp``
+        (``"x"``, ``"y"`` or ``"z"``) of the casing node nearest ``point`` (m).
+    f_max : modal cut-off (Hz); every mode below it is kept.
+    directory : the cache directory (default :func:`datagen.fe.cache.cache_dir`).
+
+    Returns
+    -------
+    ModalModel
+        Inputs: the ``x`` and ``y`` DOFs of every housing centre node, in the order of
+        :func:`hub_boundary` (``input_de.pedestal.x``, ``input_de.pedestal.y``, ...); outputs:
+        one DOF per sensor, named after the sensors.
+    """
+    from .frf import ModalModel, modal_model, read_modal_model, write_modal_model
+
+    points = {str(name): (tuple(float(c) for c in point), str(comp)) for name, (point, comp) in sensors.items()}
+    bad = {name: comp for name, (_, comp) in points.items() if comp not in ("x", "y", "z")}
+    if bad:
+        raise ValueError(f"casing_modal_model: sensor components must be 'x', 'y' or 'z', got {bad}")
+    settings = {"model": "casing-modes", "geometry": g, "element_size": element_size, "order": order,
+                "f_max": float(f_max), "sensors": points}
+
+    def build():
+        model = casing_model(g, element_size, order)
+        inputs = np.concatenate([model.dofs.find(name, "xy") for name in hub_boundary(g)])
+        outputs = np.array([model.dofs.find(model.dofs.nearest(p), c)[0] for p, c in points.values()], dtype=np.int64)
+        mm = modal_model(model, inputs, outputs, f_max)
+        return ModalModel(mm.frequencies, mm.inputs, mm.outputs, mm.input_names, tuple(points))
+
+    return cached(settings, build, directory, write=write_modal_model, read=read_modal_model)

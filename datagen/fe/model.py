@@ -201,3 +201,15 @@ def with_springs(model: FEModel, dofs: np.ndarray, stiffness) -> FEModel:
     k = np.zeros(model.n_dofs)
     np.add.at(k, np.asarray(dofs, dtype=np.int64), np.broadcast_to(np.asarray(stiffness, dtype=float), np.shape(dofs)))
     return replace(model, K=sp.csr_array(model.K + sp.diags_array(k)))
+
+
+def restrict(model: FEModel, components: str | tuple[str, ...]) -> FEModel:
+    """The model on the DOFs of the given components only (the others held at zero); exact when
+    they are uncoupled from the rest, as a straight beam's bending from its torsion and extension."""
+    comps = tuple(components) if isinstance(components, str) else components
+    keep = np.flatnonzero(np.isin(model.dofs.comp, [COMPONENTS.index(c) for c in comps]))
+    def sub(A):
+        return None if A is None else sp.csr_array(A[keep][:, keep])
+
+    d = model.dofs
+    return FEModel(sub(model.M), sub(model.K), dof_map(d.node[keep], d.comp[keep], d.points, d.names), sub(model.C))

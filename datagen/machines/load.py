@@ -23,7 +23,12 @@ import yaml
 
 from .schema import (
     Bearing,
+    CasingBore,
     CasingMode,
+    CasingPads,
+    CasingSensor,
+    FECasing,
+    FEShafts,
     Gear,
     GearMesh,
     Machine,
@@ -89,6 +94,7 @@ DAMPING_RATIO = _between(0.0, 1.0, "[0, 1)")
 SLIP = _Rule(lambda v: 0 <= v <= 0.2, "must be in [0, 0.2]")
 CONFORMITY = _Rule(lambda v: 0.5 < v < 1.0, "must be in (0.5, 1)")
 DIRECTION = _Rule(lambda v: v in ("x", "y"), "must be 'x' or 'y'")
+DIRECTION_3D = _Rule(lambda v: v in ("x", "y", "z"), "must be 'x', 'y' or 'z'")
 
 # Per class, per field: (dimension, rule). Every float field has a dimension; names and flags may
 # appear with dimension None for a rule only.
@@ -161,6 +167,38 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "direction": (None, DIRECTION),
         "sensitivity": ("sensitivity", POSITIVE),
         "noise_floor": ("acceleration", NON_NEGATIVE),
+    },
+    CasingPads: {
+        "vertical": ("stiffness", POSITIVE),
+        "shear": ("stiffness", POSITIVE),
+        "size": ("length", POSITIVE),
+        "damping_ratio": ("dimensionless", DAMPING_RATIO),
+    },
+    CasingBore: {"x": ("length", POSITIVE), "y": ("length", POSITIVE), "radius": ("length", POSITIVE),
+                 "boss_radius": ("length", POSITIVE)},
+    CasingSensor: {"x": ("length", None), "y": ("length", None), "z": ("length", None),
+                   "direction": (None, DIRECTION_3D)},
+    FECasing: {
+        "width": ("length", POSITIVE),
+        "height": ("length", POSITIVE),
+        "wall": ("length", POSITIVE),
+        "base": ("length", POSITIVE),
+        "flange": ("length", NON_NEGATIVE),
+        "boss_length": ("length", NON_NEGATIVE),
+        "rib_thickness": ("length", NON_NEGATIVE),
+        "element_size": ("length", POSITIVE),
+        "element_order": (None, _Rule(lambda v: v in (1, 2), "must be 1 or 2")),
+        "n_modes": (None, _at_least(0)),
+        "damping_ratio": ("dimensionless", DAMPING_RATIO),
+        "frequency_scale": ("dimensionless", POSITIVE),
+        "frequency_spread": ("dimensionless", _between(0.0, 0.5, "[0, 0.5)")),
+        "boundary_stiffness_scale": ("dimensionless", POSITIVE),
+        "impulse_response_f_max": ("frequency", POSITIVE),
+    },
+    FEShafts: {
+        "element_length": ("length", POSITIVE),
+        "n_modes": (None, _at_least(0)),
+        "damping_ratio": ("dimensionless", DAMPING_RATIO),
     },
     Operating: {
         "speed_hz": ("frequency", POSITIVE),
@@ -339,7 +377,8 @@ def _shape(hint) -> _Shape:
     if dataclasses.is_dataclass(hint):
         return _Shape("record", hint)
     if origin in (types.UnionType, typing.Union):
-        return _Shape("scalar", next(a for a in args if a is not type(None)), True)
+        inner = next(a for a in args if a is not type(None))
+        return _Shape("record" if dataclasses.is_dataclass(inner) else "scalar", inner, True)
     return _Shape("scalar", hint)
 
 
@@ -374,6 +413,8 @@ def _value(hint, node, path: str, ctx: _Context, spec):
         return _scalar(node, shape, spec, path, ctx)
     if shape.kind == "record":
         name = node.value if isinstance(node, _Override) else node
+        if shape.optional and name is None:
+            return None
         if shape.type is Material and isinstance(name, str):
             return _material_reference(name, path, ctx)
         return _record(shape.type, node, path, ctx)
@@ -694,7 +735,51 @@ def _check_operating(m: Machine) -> list[str]:
     return out
 
 
-_CHECKS = (_check_shafts, _check_bearings, _check_gears, _check_torsion, _check_sensors, _check_operating)
+def _check_cms(m: Machine) -> list[str]:
+    """The finite-element casing must carry every shaft with bearings, at the bearing spacing of the
+    shafts and the centre distance of the gears, and place every sensor on it."""
+    if m.cms is None:
+        return []
+    c, out = m.cms.casing, []
+    lined = [s for s in m.shafts if any(b.shaft == s for b in m.bearings.values())]
+    out += [f"cms.casing.bores.{s}: shaft {s!r} has no bearings" for s in c.bores if s not in lined]
+    out += [f"cms.casing.bores: no bore for shaft {s!r}" for s in lined if s not in c.bores]
+    spans = {s: sorted(b.position for b in m.bearings.values() if b.shaft == s) for s in lined}
+    spacing = {s: p[-1] - p[0] for s, p in spans.items() if len(p) == 2}
+    if spacing and max(spacing.values()) - min(spacing.values()) > 1e-6:
+        out.append("cms.casing: the shafts' bearing spacings differ ("
+                   + ", ".join(f"{s} {v:g} m" for s, v in spacing.items()) + "); the bearing walls are common")
+    if spacing and min(spacing.values()) - c.boss_length + c.wall <= 2 * c.wall:
+        out.append(f"cms.casing.wall: walls of {c.wall:g} m leave no room between bearing centres "
+                   f"{min(spacing.values()):g} m apart")
+    for s, bore in c.bores.items():
+        if not bore.radius < bore.boss_radius:
+            out.append(f"cms.casing.bores.{s}.boss_radius: must exceed the bore radius ({bore.radius:g} m)")
+        if not (c.wall + bore.boss_radius < bore.x < c.width - c.wall - bore.boss_radius
+                and c.base + bore.boss_radius < bore.y < c.height - c.wall - bore.boss_radius):
+            out.append(f"cms.casing.bores.{s}: the boss at ({bore.x:g}, {bore.y:g}) m does not fit inside the walls")
+    for i, mesh in enumerate(m.meshes):
+        a, b = m.gears.get(mesh.driver), m.gears.get(mesh.driven)
+        if a is None or b is None or a.shaft not in c.bores or b.shaft not in c.bores:
+            continue
+        ba, bb = c.bores[a.shaft], c.bores[b.shaft]
+        centre = a.module * (a.n_teeth + b.n_teeth) / 2
+        if abs(math.hypot(ba.x - bb.x, ba.y - bb.y) - centre) > 1e-4 or abs(ba.y - bb.y) > 1e-4:
+            out.append(f"cms.casing.bores: shafts {a.shaft!r} and {b.shaft!r} must lie side by side (equal y) at the "
+                       f"centre distance {centre:g} m of meshes.{i} (the line of action is along y)")
+    out += [f"cms.casing.sensors: no position for sensor {s!r}" for s in m.sensors if s not in c.sensors]
+    out += [f"cms.casing.sensors.{s}: {s!r} is not a sensor of the machine ({', '.join(m.sensors)})"
+            for s in c.sensors if s not in m.sensors]
+    depth = (min(spacing.values()) if spacing else 0.0) - c.boss_length + c.wall
+    for s, p in c.sensors.items():
+        inside = (-c.flange <= p.x <= c.width + c.flange and 0 <= p.y <= c.height
+                  and -max(c.flange, c.boss_length) <= p.z <= depth + max(c.flange, c.boss_length))
+        if not inside:
+            out.append(f"cms.casing.sensors.{s}: ({p.x:g}, {p.y:g}, {p.z:g}) m lies outside the casing")
+    return out
+
+
+_CHECKS = (_check_shafts, _check_bearings, _check_gears, _check_torsion, _check_sensors, _check_operating, _check_cms)
 
 
 # ------------------------------------------------------------------------------------ output

@@ -154,6 +154,83 @@ class Operating:
 
 
 @dataclass(frozen=True)
+class CasingPads:
+    """Rubber pads under the four corners of the casing base, springs to the ground."""
+
+    vertical: float = 5e5  # N/m per pad
+    shear: float = 1.5e5  # N/m per pad, each horizontal direction
+    size: float = 0.03  # m, side of the square footprint
+    damping_ratio: float = 0.05  # of the six rigid-body modes of the casing on its pads
+
+
+@dataclass(frozen=True)
+class CasingBore:
+    """A shaft line through the casing: a bearing housing on each bearing wall."""
+
+    x: float  # m, bore axis from the outer face x = 0
+    y: float  # m, bore axis above the bottom of the base plate
+    radius: float = 0.026  # m, bearing seat
+    boss_radius: float = 0.042  # m
+
+
+@dataclass(frozen=True)
+class CasingSensor:
+    """An accelerometer on the finite-element casing: the node nearest ``(x, y, z)``."""
+
+    x: float  # m
+    y: float  # m
+    z: float  # m, along the shafts from the outer face of the front bearing wall
+    direction: str = "y"  # "x", "y" or "z"
+
+
+@dataclass(frozen=True)
+class FECasing:
+    """The solid housing of :mod:`datagen.fe.casing`, its Craig-Bampton reduction and its damping.
+
+    Its depth follows from the shafts: the bearing centres sit at mid-length of the hubs. The
+    ``*_scale`` and ``frequency_spread`` fields perturb the reduced model (domain randomization
+    without reducing again)."""
+
+    width: float  # m, x
+    height: float  # m, y, base plate included
+    wall: float  # m
+    base: float  # m
+    material: Material
+    bores: dict[str, CasingBore]  # by shaft name
+    sensors: dict[str, CasingSensor]  # by machine sensor name
+    flange: float = 0.02  # m, base plate overhang
+    boss_length: float = 0.015  # m, boss protrusion outside a bearing wall
+    rib_thickness: float = 0.0  # m; 0: no ribs
+    pads: CasingPads = field(default_factory=CasingPads)
+    element_size: float = 0.0125  # m, largest element edge
+    element_order: int = 2  # 2: 20-node hexahedra, 1: trilinear
+    n_modes: int = 140  # fixed-interface modes kept
+    damping_ratio: float = 0.02  # of every elastic mode of the casing on its pads
+    frequency_scale: float = 1.0  # all casing frequencies scaled (stiffness by its square)
+    frequency_spread: float = 0.0  # rms of a random relative change of each fixed-interface frequency
+    boundary_stiffness_scale: float = 1.0  # the Guyan (hub) stiffness block scaled
+    impulse_response_f_max: float = 25e3  # Hz, modes of the full casing kept for Approach B
+
+
+@dataclass(frozen=True)
+class FEShafts:
+    """Timoshenko beam superelements of the shafts' bending (torsion stays lumped)."""
+
+    element_length: float = 0.01  # m, longest beam element
+    n_modes: int = 2  # fixed-interface modes kept per shaft
+    damping_ratio: float = 0.01  # of every elastic free-free bending mode
+
+
+@dataclass(frozen=True)
+class Cms:
+    """The ``cms`` fidelity: finite-element casing and shafts reduced by Craig-Bampton component
+    mode synthesis, replacing the lumped casing, pedestals, resonators and shaft springs."""
+
+    casing: FECasing
+    shafts: FEShafts = field(default_factory=FEShafts)
+
+
+@dataclass(frozen=True)
 class Machine:
     name: str
     description: str
@@ -166,3 +243,4 @@ class Machine:
     sensors: dict[str, Sensor]
     operating: Operating
     tacho_shaft: str  # shaft whose once-per-revolution pulse is recorded
+    cms: Cms | None = None  # the finite-element model of fidelity cms; None: lpm only

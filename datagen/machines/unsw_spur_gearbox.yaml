@@ -145,3 +145,54 @@ operating:
   fs_out: {value: 48, unit: kHz, source: "[S] measured at 48 kHz"}
 
 tacho_shaft: output
+
+# Fidelity cms: finite-element casing and shafts, Craig-Bampton reduced (IMAC XXIX 2011; notes 4).
+cms:
+  casing:
+    width: {value: 300, unit: mm, source: "[A] across the shafts; UNSW casing drawings not available"}
+    height: {value: 250, unit: mm, source: "[A] base plate included"}
+    wall: {value: 10, unit: mm, source: "[A]"}
+    base: {value: 20, unit: mm, source: "[A] base plate"}
+    flange: {value: 20, unit: mm, source: "[A] base plate overhang"}
+    boss_length: {value: 15, unit: mm, source: "[A] bearing-housing boss outside the wall"}
+    rib_thickness: {value: 0, unit: mm, source: "[A] no ribs"}
+    material: steel
+    bores:
+      input:
+        x: {value: 102, unit: mm, source: "[D] centre distance 96 mm (32 + 32 teeth, module 3), symmetric"}
+        y: {value: 140, unit: mm, source: "[A] shaft height above the base"}
+        radius: {value: 26, unit: mm, source: "[V] Koyo 1205 outer diameter 52 mm"}
+        boss_radius: {value: 42, unit: mm, source: "[A]"}
+      output:
+        x: {value: 198, unit: mm, source: "[D] centre distance 96 mm"}
+        y: {value: 140, unit: mm, source: "[A]"}
+        radius: {value: 26, unit: mm, source: "[V] Koyo 1205 outer diameter 52 mm"}
+        boss_radius: {value: 42, unit: mm, source: "[A]"}
+    sensors:
+      casing_above_output_de:
+        x: {value: 198, unit: mm, source: "[A] above the output shaft"}
+        y: {value: 250, unit: mm, source: "[A] on the top cover"}
+        z: {value: 20, unit: mm, source: "[A] just inside the front (drive-end) bearing wall"}
+        direction: y
+      casing_x:
+        x: {value: 300, unit: mm, source: "[A] on the side wall"}
+        y: {value: 140, unit: mm, source: "[A] at shaft height"}
+        z: {value: 72.5, unit: mm, source: "[A] mid-depth"}
+        direction: x
+    pads:
+      vertical: {value: 5e5, unit: N/m, source: "[A] rubber pad, per corner"}
+      shear: {value: 1.5e5, unit: N/m, source: "[A] rubber pad, per corner"}
+      size: {value: 30, unit: mm, source: "[A] pad footprint"}
+      damping_ratio: {value: 0.05, unit: "-", source: "[A] rubber"}
+    element_size: {value: 12.5, unit: mm, source: "[A] ~6e4 DOF, order 2; UNSW model 104 340 DOF [V] IMAC p.402"}
+    element_order: 2
+    n_modes: 140
+    damping_ratio: {value: 0.02, unit: "-", source: "[A] raised above a bare casing's, as IMAC p.405 had to [V]"}
+    frequency_scale: {value: 1, unit: "-", source: "[A] nominal"}
+    frequency_spread: {value: 0, unit: "-", source: "[A] nominal"}
+    boundary_stiffness_scale: {value: 1, unit: "-", source: "[A] nominal"}
+    impulse_response_f_max: {value: 25, unit: kHz, source: "[A] above the 19.2 kHz output band at 48 kHz"}
+  shafts:
+    element_length: {value: 10, unit: mm, source: "[A]"}
+    n_modes: 2
+    damping_ratio: {value: 0.01, unit: "-", source: "[A] steel shaft"}

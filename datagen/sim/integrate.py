@@ -53,11 +53,15 @@ def etd_coefficients(lam: np.ndarray, h: float):
 def modal_system(M: np.ndarray, K0: np.ndarray, C0: np.ndarray, B: np.ndarray, readout: np.ndarray,
                  velocity_readout: np.ndarray, sensors: np.ndarray, h: float) -> ModalSystem:
     """Diagonalise the linearised model ``M x'' + C0 x' + K0 x = B u`` (``M`` diagonal, given as a
-    vector) for step ``h``; ``readout`` and ``velocity_readout`` are rows over the DOFs whose
-    displacement / velocity the force model needs, ``sensors`` rows whose acceleration is recorded."""
+    vector, or a full symmetric matrix) for step ``h``; ``readout`` and ``velocity_readout`` are rows
+    over the DOFs whose displacement / velocity the force model needs, ``sensors`` rows whose
+    acceleration is recorded."""
     n = len(M)
-    Minv = 1.0 / M
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv[:, None] * K0, -Minv[:, None] * C0]])
+
+    def solve(X):  # M^-1 X
+        return X / M[:, None] if M.ndim == 1 else np.linalg.solve(M, X)
+
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-solve(K0), -solve(C0)]])
     lam, V = eig(A)
     scale = np.maximum(np.abs(lam), 1.0)
     keep = lam.imag > 1e-9 * scale
@@ -68,7 +72,7 @@ def modal_system(M: np.ndarray, K0: np.ndarray, C0: np.ndarray, B: np.ndarray, r
     sel = keep | real
     w = np.where(keep[sel], 2.0, 1.0)
     lam_k, V_k = lam[sel], V[:, sel]
-    Bm = Minv[:, None] * B
+    Bm = solve(B)
     P = Vinv[sel][:, n:] @ Bm
     R = np.vstack([readout @ V_k[:n], velocity_readout @ V_k[n:]]) * w
     S = (sensors @ V_k[n:]) * (w * lam_k)

@@ -51,7 +51,7 @@ def gear_geometry(gear: Gear) -> GearGeometry:
 @dataclass(frozen=True)
 class LumpedModel:
     dofs: tuple[str, ...]
-    M: np.ndarray  # (n,) diagonal mass / inertia
+    M: np.ndarray  # (n,) diagonal mass / inertia of a lumped model, (n, n) with superelements
     K: np.ndarray  # (n, n) linear stiffness
     C: np.ndarray  # (n, n) linear damping
     G: np.ndarray  # (n_g, n) generalised coordinates of the nonlinear elements
@@ -64,13 +64,14 @@ class LumpedModel:
         return self.dofs.index(name)
 
 
-class _Builder:
-    """Collects DOFs, lumped masses and linear two-point or line elements."""
+class Builder:
+    """Collects DOFs, lumped masses, linear two-point or line elements and dense superelement blocks."""
 
     def __init__(self):
         self.names: list[str] = []
         self.mass: list[float] = []
         self.k_terms: list[tuple[dict[str, float], float, float]] = []
+        self.blocks: list[tuple[tuple[str, ...], np.ndarray, np.ndarray, np.ndarray]] = []
 
     def dof(self, name: str, mass: float) -> None:
         if name in self.names:
@@ -83,14 +84,29 @@ class _Builder:
         """Spring-damper between DOF ``a`` and ``b`` (``None`` = ground)."""
         self.k_terms.append(({a: 1.0} if b is None else {a: 1.0, b: -1.0}, k, c))
 
-    def matrices(self, extra=()):
+    def block(self, names, M: np.ndarray, K: np.ndarray, C: np.ndarray) -> None:
+        """A component's matrices over its coordinates ``names``, added at the DOFs of those names."""
+        for name in names:
+            self.dof(name, 0.0)
+        self.blocks.append((tuple(names), M, K, C))
+
+    def matrices(self):
+        """``M`` (a vector while every mass is lumped, else the full matrix), ``K``, ``C``."""
         n = len(self.names)
         K, C = np.zeros((n, n)), np.zeros((n, n))
-        for w, k, c in list(self.k_terms) + list(extra):
+        for w, k, c in self.k_terms:
             v = self.vector(w)
             K += k * np.outer(v, v)
             C += c * np.outer(v, v)
-        return np.array(self.mass), K, C
+        M = np.array(self.mass)
+        if self.blocks:
+            M = np.diag(M)
+            for names, Mb, Kb, Cb in self.blocks:
+                idx = np.ix_(*[[self.names.index(nm) for nm in names]] * 2)
+                M[idx] += Mb
+                K[idx] += Kb
+                C[idx] += Cb
+        return M, K, C
 
     def vector(self, w: dict[str, float]) -> np.ndarray:
         v = np.zeros(len(self.names))
@@ -157,9 +173,7 @@ def assemble(machine: Machine, resonator_stiffness: dict[str, float] | None = No
 
 
 def _assemble(machine: Machine, k_res: dict[str, float]) -> LumpedModel:
-    bld = _Builder()
-    ratios = line_ratios(machine)
-    lines = rotor_lines(machine)
+    bld = Builder()
     geo = {g: gear_geometry(gear) for g, gear in machine.gears.items()}
 
     for mode in machine.casing.modes:
@@ -169,7 +183,6 @@ def _assemble(machine: Machine, k_res: dict[str, float]) -> LumpedModel:
         bld.spring(name, None, k, 2 * mode.damping_ratio * np.sqrt(k * mode.mass))
     casing_dirs = {m.direction for m in machine.casing.modes}
 
-    loads: dict[str, np.ndarray] = {}
     for s_name, shaft in machine.shafts.items():
         bearings = sorted((b for b in machine.bearings.items() if b[1].shaft == s_name), key=lambda kv: kv[1].position)
         gears = [(g, gear) for g, gear in machine.gears.items() if gear.shaft == s_name]
@@ -205,11 +218,24 @@ def _assemble(machine: Machine, k_res: dict[str, float]) -> LumpedModel:
             node = f"{name}.pedestal.{d}"
             bld.dof(node, p.mass)
             bld.spring(node, f"casing.{d}" if d in casing_dirs else None, p.stiffness, p.damping)
-            bld.spring(f"{name}.shaft.{d}", node, 0.0, b.damping)
         res = f"{name}.resonator.y"
         bld.dof(res, p.resonator_mass)
         k = k_res[name]
         bld.spring(res, f"{name}.pedestal.y", k, 2 * p.resonator_damping_ratio * np.sqrt(k * p.resonator_mass))
+    return complete(bld, machine, k_res, weighs=lambda name: name.endswith(".y"))
+
+
+def complete(bld: Builder, machine: Machine, k_res: dict[str, float], weighs) -> LumpedModel:
+    """Add to ``bld`` (which holds the lateral structure: ``<b>.shaft.x/y``, ``<b>.pedestal.x/y`` and
+    ``<g>.centre.y`` among its DOFs) the bearings' contact damping and the drive train, and return
+    the model with its nonlinear-element coordinates and load vectors; gravity acts on the DOFs
+    for which ``weighs(name)`` is true (a unit vertical translation of them is a rigid motion)."""
+    ratios = line_ratios(machine)
+    lines = rotor_lines(machine)
+    geo = {g: gear_geometry(gear) for g, gear in machine.gears.items()}
+    for name, b in machine.bearings.items():
+        for d in "xy":
+            bld.spring(f"{name}.shaft.{d}", f"{name}.pedestal.{d}", 0.0, b.damping)
 
     tor = machine.torsion
     for r, rotor in tor.rotors.items():
@@ -235,14 +261,14 @@ def _assemble(machine: Machine, k_res: dict[str, float]) -> LumpedModel:
     M, K, C = bld.matrices()
     G = np.array([bld.vector(w) for w in g_rows]).reshape(len(g_rows), len(bld.names))
 
+    def mass_times(v):
+        return M * v if M.ndim == 1 else M @ v
+
+
     # external loads: load torque (resisting, in the load rotor's sense), rigid-body inertial torque
     # per unit input angular acceleration, radial load on the first shaft, gravity
-    loads["load_torque"] = -bld.vector({f"{tor.load}.theta": 1.0})
-    inertial = np.zeros(len(bld.names))
-    for r in list(tor.rotors) + list(machine.gears):
-        i = bld.names.index(f"{r}.theta")
-        inertial[i] = -M[i] * ratios[lines[r]]
-    loads["inertial"] = inertial
+    loads = {"load_torque": -bld.vector({f"{tor.load}.theta": 1.0})}
+    loads["inertial"] = -mass_times(bld.vector({f"{r}.theta": ratios[lines[r]] for r in list(tor.rotors) + list(machine.gears)}))
     op = machine.operating
     first = next(iter(machine.shafts))
     brs = sorted((b for b in machine.bearings.items() if b[1].shaft == first), key=lambda kv: kv[1].position)
@@ -253,11 +279,7 @@ def _assemble(machine: Machine, k_res: dict[str, float]) -> LumpedModel:
         pos = op.radial_load_position if op.radial_load_position is not None else B1.position + span / 2
         radial -= bld.vector({f"{b1}.shaft.y": (B2.position - pos) / span, f"{b2}.shaft.y": (pos - B1.position) / span})
     loads["radial"] = radial
-    gravity = np.zeros(len(bld.names))
-    for i, n in enumerate(bld.names):
-        if n.endswith(".y"):
-            gravity[i] = -M[i] * GRAVITY
-    loads["gravity"] = gravity
+    loads["gravity"] = -GRAVITY * mass_times(np.array([1.0 if weighs(n) else 0.0 for n in bld.names]))
 
     return LumpedModel(tuple(bld.names), M, K, C, G, tuple(coords), loads,
                        {s: ratios[s] for s in machine.shafts}, dict(k_res))

@@ -1,10 +1,14 @@
-"""``simulate(machine, scenario, duration_s, seed) -> Recording``: the lumped-parameter simulator.
+"""``simulate(machine, scenario, duration_s, seed) -> Recording``: the simulator, of either fidelity.
 
 Steps: mesh stiffness tables and bearing defect profiles from geometry; statics and linearisation
 (:mod:`datagen.sim.statics`); diagonalisation for the step ``h = 1 / (oversampling fs_out)``
 (:mod:`datagen.sim.integrate`); the compiled loop over blocks of steps, whose time-dependent inputs
 (nominal shaft angles, cage angles, mesh stiffness, load and inertial torques) are computed per
 block with numpy; zero-phase anti-alias filtering and decimation to ``fs_out``; tacho and noise.
+
+Fidelity ``lpm`` is the lumped-parameter model (:mod:`datagen.sim.lpm`); ``cms`` replaces its casing,
+pedestals and shaft springs with Craig-Bampton superelements (:mod:`datagen.sim.cms`). Both share
+the nonlinear elements, the integrator and the measurement chain, and give the same columns.
 
 Kinematics: a bearing on a shaft turning in the negative sense is simulated in the frame mirrored
 about its y axis, where it turns positively (exact, the x coordinate changes sign).
@@ -22,6 +26,8 @@ from . import bearing as brg
 from .gear_mesh import mesh_stiffness
 from .integrate import ForceModel, initial_forces, kernel_arrays, modal_system, run_block
 from .sensors import Decimator, antialias_filter, sensor_noise, tacho_pulses
+from ..fe.frf import force_response
+from .cms import cms_model
 from .lpm import rotor_lines
 from .recording import Recording
 from .scenario import (BEARING_FAULTS, FAULT_TYPES, GEAR_FAULTS, BearingFault, GearFault, LoadProfile, Scenario,
@@ -47,6 +53,12 @@ class Settings:
     antialias_attenuation_db: float = 90.0
     passband: float = 0.4  # fraction of fs_out kept flat by the anti-alias filter
     record_forces: bool = False  # keep forces, sensor signals and the force model at the internal rate (diagnostics)
+    fidelity: str = "lpm"  # "lpm" lumped-parameter model, "cms" finite-element casing and shafts (datagen.sim.cms)
+    virtual_sensor: str = "recovery"  # cms: "recovery" (Approach A) or "impulse_response" (Approach B)
+
+
+FIDELITIES = ("lpm", "cms")
+VIRTUAL_SENSORS = ("recovery", "impulse_response")
 
 
 def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int | np.random.SeedSequence = 0,
@@ -54,15 +66,23 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     """Simulate ``duration_s`` seconds of ``machine`` under ``scenario``.
 
     Deterministic in ``seed`` (an int or a ``numpy.random.SeedSequence``): independent streams are
-    spawned for ball slip, fault geometry (roughness, profile errors), initial angles and noise.
+    spawned for ball slip, fault geometry (roughness, profile errors), initial angles, noise and the
+    random perturbation of a ``cms`` structure (``settings.fidelity``).
     Raises ``ValueError`` for a scenario that does not fit the machine and :class:`SimulationError`
     when the integration diverges.
     """
     check_scenario(machine, scenario)
     if not duration_s > 0:
         raise ValueError("duration_s: must be > 0")
+    if settings.fidelity not in FIDELITIES:
+        raise ValueError(f"fidelity: unknown {settings.fidelity!r} ({', '.join(FIDELITIES)})")
+    if settings.virtual_sensor not in VIRTUAL_SENSORS:
+        raise ValueError(f"virtual_sensor: unknown {settings.virtual_sensor!r} ({', '.join(VIRTUAL_SENSORS)})")
+    if settings.virtual_sensor != "recovery" and settings.fidelity != "cms":
+        raise ValueError("virtual_sensor: applies to fidelity cms only")
     ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-    rng_slip, rng_geometry, rng_phase, rng_noise = (np.random.default_rng(s) for s in ss.spawn(4))
+    rng_slip, rng_geometry, rng_phase, rng_noise, rng_structure = (np.random.default_rng(s) for s in ss.spawn(5))
+    structure = cms_model(machine, rng_structure, settings.virtual_sensor) if settings.fidelity == "cms" else None
 
     fs_out = machine.operating.fs_out
     fs = fs_out * settings.oversampling
@@ -71,7 +91,8 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     tables = [mesh_stiffness(machine.gears[m.driver], machine.gears[m.driven],
                              _gear_faults(scenario, m.driver), _gear_faults(scenario, m.driven),
                              m.samples_per_mesh, m.profile_error_rms, rng_geometry) for m in machine.meshes]
-    op = operating_point(machine, tables, hertz, scenario.load.load_nm, machine.operating.radial_load_n)
+    op = operating_point(machine, tables, hertz, scenario.load.load_nm, machine.operating.radial_load_n,
+                         None if structure is None else structure.model)
     model = op.model
     n_b, n_m = len(machine.bearings), len(machine.meshes)
     n_g = 2 * n_b + n_m
@@ -80,7 +101,7 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     mirror = np.ones(n_g)
     mirror[0:2 * n_b:2] = [sense[b.shaft] for b in machine.bearings.values()]
     G = mirror[:, None] * model.G
-    sensors = sensor_rows(machine, model)
+    sensors = sensor_rows(machine, model) if structure is None else structure.sensors
     B = np.column_stack([G.T, model.loads["load_torque"], model.loads["inertial"]])
     system = modal_system(model.M, op.K0, op.C0, B, G, G[2 * n_b:], sensors, h)
 
@@ -100,9 +121,18 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     n_s = sensors.shape[0]
     block_out = np.empty((_BLOCK, n_s))
     internal = np.empty((n_total, n_s)) if settings.record_forces else None
-    decimator = Decimator(antialias_filter(settings.oversampling, settings.passband, settings.antialias_attenuation_db),
-                          settings.oversampling, n_settle - 1, n_out, n_s)
+    fir = antialias_filter(settings.oversampling, settings.passband, settings.antialias_attenuation_db)
+    decimator = Decimator(fir, settings.oversampling, n_settle - 1, n_out, n_s)
     record = np.zeros((n_total if settings.record_forces else 0, n_g))
+    impulse = None if structure is None else structure.impulse
+    if impulse is not None:  # Approach B: the bearing forces on the casing hubs, decimated with some history
+        names = list(machine.bearings)
+        hub = np.array([2 * names.index(n.split(".")[0]) + "xy".index(n[-1]) for n in impulse.input_names])
+        n_hist = int(settings.settle_s * fs_out)
+        forces_out = Decimator(fir, settings.oversampling, n_settle - 1 - n_hist * settings.oversampling, n_hist + n_out,
+                               len(hub))
+        if not settings.record_forces:
+            record = np.empty((_BLOCK, n_g))
     force_sum = np.zeros(n_g)
     arrays = kernel_arrays(system, fm, settings.refine_substeps)
     refine = np.array([0, settings.refine_substeps], dtype=np.int64)
@@ -115,7 +145,7 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     for start in range(0, n_total, _BLOCK):
         stop = min(start + _BLOCK, n_total)
         t = t0 + h * np.arange(start, stop + 1)
-        rec = record[start:stop] if settings.record_forces else record
+        rec = record[start:stop] if settings.record_forces else record[:stop - start] if impulse is not None else record
         out = block_out[:stop - start]
         done = run_block(z, pu, *arrays, kin.angle(t) - theta_0, ext(t), out, rec, force_sum, refine, False)
         worst = np.max(np.abs(out[:done])) if done else 0.0
@@ -125,12 +155,16 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
                 f"the nonlinear contact forces are too stiff for the step h = {h:.3g} s; raise operating.fs_out "
                 f"or check the bearing/mesh stiffness and clearance")
         decimator.push(out)
+        if impulse is not None:
+            forces_out.push(rec[:done, hub] * mirror[hub])
         if internal is not None:
             internal[start:stop] = out
 
     accel = {}
+    if impulse is not None:
+        response = force_response(impulse, structure.impulse_damping, forces_out.out, fs_out)[n_hist:]
     for s, (name, sensor) in enumerate(machine.sensors.items()):
-        y = decimator.out[:, s]
+        y = decimator.out[:, s] if impulse is None else response[:, impulse.output_names.index(name)]
         accel[name] = y + sensor_noise(y, sensor.noise_floor, scenario.snr_db, rng_noise)
     ratio = model.line_ratio[machine.tacho_shaft]
     tacho = tacho_pulses(lambda tt: ratio * kin.angle(tt) / (2 * np.pi), np.arange(n_out) / fs_out, fs_out)

@@ -40,8 +40,12 @@ class OperatingPoint:
 
     def natural_frequencies(self) -> np.ndarray:
         """Undamped natural frequencies (Hz) of the linearised model."""
-        w2 = eigh(self.K0, np.diag(self.model.M), eigvals_only=True)
+        w2 = eigh(self.K0, mass_matrix(self.model), eigvals_only=True)
         return np.sqrt(np.abs(w2)) / (2 * np.pi)
+
+
+def mass_matrix(model: LumpedModel) -> np.ndarray:
+    return np.diag(model.M) if model.M.ndim == 1 else model.M
 
 
 def static_load(machine: Machine, model: LumpedModel, load_nm: float, radial_load_n: float) -> np.ndarray:
@@ -57,10 +61,12 @@ def mesh_damping(machine: Machine, k_mean: float, mesh) -> float:
 
 
 def operating_point(machine: Machine, mesh_tables: list, hertz: dict[str, float], load_nm: float,
-                    radial_load_n: float) -> OperatingPoint:
+                    radial_load_n: float, model: LumpedModel | None = None) -> OperatingPoint:
     """Solve the statics (bearings nonlinear, meshes at their mean stiffness), linearise, and tune each
-    bearing's resonator so that the coupled mode it dominates sits at its target frequency."""
-    model = assemble(machine)
+    bearing's resonator so that the coupled mode it dominates sits at its target frequency.
+    ``model`` defaults to the lumped model of ``machine``; one with superelements
+    (:mod:`datagen.sim.cms`) has no resonators to tune."""
+    model = assemble(machine) if model is None else model
     n_b, n_m = len(machine.bearings), len(machine.meshes)
     n_g = 2 * n_b + n_m
     Kt, Ct = np.zeros((n_g, n_g)), np.zeros((n_g, n_g))
@@ -99,7 +105,8 @@ def operating_point(machine: Machine, mesh_tables: list, hertz: dict[str, float]
         xi_s[i] = (mesh_force[m] + np.mean(table.k * table.e)) / table.k_mean
         f_s[i] = -mesh_force[m]
 
-    model = _tune_resonators(machine, model, Kt)
+    if model.resonator_stiffness:
+        model = _tune_resonators(machine, model, Kt)
     K0 = model.K + model.G.T @ Kt @ model.G
     C0 = model.C + model.G.T @ Ct @ model.G
     return OperatingPoint(model, K0, C0, Kt, Ct, xi_s, f_s, q, F, mesh_force, c_mesh, bearing_force)

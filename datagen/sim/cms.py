@@ -1,0 +1,184 @@
+"""Fidelity ``cms``: the finite-element casing and shafts, reduced by Craig-Bampton component mode
+synthesis, assembled with the lumped drive train and the nonlinear bearing and mesh elements.
+
+The components meet at shared physical DOFs (primal assembly, ``M = sum_s L_s^T M_s L_s``):
+
+* the casing superelement (:func:`datagen.fe.casing.casing_superelement`): the six DOFs of each
+  bearing-housing centre node ``<bearing>.pedestal.{x,y,z,rx,ry,rz}`` and its fixed-interface modes
+  ``casing.mode<k>``; the hub replaces the lumped pedestal, resonator and casing modes;
+* one superelement per shaft: Timoshenko beams in bending (:func:`datagen.fe.beam.shaft_line`) with
+  the gears and inner rings as rigid disks, boundary ``<bearing>.shaft.x/y`` and ``<gear>.centre.x/y``,
+  and ``<shaft>.mode<k>``; it replaces the lumped shaft masses and springs;
+* the drive train, contact damping and nonlinear elements of the lumped model
+  (:func:`datagen.sim.lpm.complete`), whose coordinates ``xi = G q`` are unchanged: the Hertzian
+  bearing forces act between ``<bearing>.shaft`` and the casing's ``<bearing>.pedestal``.
+
+Damping is modal per component: ``C_s = M_s V diag(2 zeta_r omega_r) V^T M_s`` over the modes
+``V`` (mass-normalised) of the free component, i.e. each mode of the casing on its pads (the six
+rigid-body modes on the pads with the pads' ratio, the elastic ones with the casing's) and each
+free-free bending mode of a shaft gets its own ratio; contact, mesh and coupling damping are the
+lumped model's.
+
+Domain randomization perturbs the reduced casing without reducing again: all its frequencies by
+``frequency_scale`` (stiffness by its square), each fixed-interface frequency by a random factor
+``exp(N(0, frequency_spread))``, and the Guyan (hub) stiffness block by ``boundary_stiffness_scale``.
+
+Virtual sensors: Approach A recovers the acceleration of a casing node from the coordinates,
+``u_s'' = Psi_sb u_b'' + Phi_sk eta''`` (rows of the Craig-Bampton transformation); Approach B
+(``virtual_sensor: impulse_response``) convolves the bearing forces on the hubs with impulse
+responses of the full casing's modal model (:mod:`datagen.fe.frf`), valid to higher frequency.
+
+References: IMAC XXIX (2011), "Linking Models and Experiments, Vol. 2", pp. 399-406 (the UNSW
+gearbox casing, CB-reduced, coupled to the lumped model); Craig & Bampton, AIAA J. 6 (1968) 1313.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+from scipy.linalg import eigh
+
+from ..fe.beam import Disk, Segment, shaft_line
+from ..fe.model import FEModel, Superelement, restrict
+from ..fe.reduction import reduce
+from ..machines.schema import FECasing, Machine
+from .lpm import Builder, LumpedModel, complete, gear_geometry
+
+_RIGID_ON_PADS = 6  # the casing's lowest modes: its rigid-body motion on the rubber pads
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class CmsModel:
+    model: LumpedModel
+    sensors: np.ndarray  # (n_sensors, n) acceleration recovery rows over model.dofs (Approach A)
+    casing: Superelement  # the casing superelement as assembled (perturbed)
+    impulse: object = None  # datagen.fe.frf.ModalModel of the full casing (Approach B), else None
+    impulse_damping: np.ndarray | None = None  # (n_r,) damping ratio of each of its modes
+
+
+def casing_geometry(machine: Machine):
+    """The :class:`datagen.fe.casing.CasingGeometry` of ``machine.cms.casing``: bearing walls placed
+    so that the hub centres (mid-length of each hub) are the shafts' bearing centres."""
+    from ..fe.casing import Bore, CasingGeometry, Pads
+
+    c = machine.cms.casing
+    bores, spacing = [], None
+    for shaft, bore in c.bores.items():
+        de, nde = sorted((b for b in machine.bearings.items() if b[1].shaft == shaft), key=lambda kv: kv[1].position)
+        spacing = nde[1].position - de[1].position
+        bores.append(Bore(bore.x, bore.y, f"{de[0]}.pedestal", f"{nde[0]}.pedestal", bore.radius, bore.boss_radius))
+    pads = Pads(c.pads.vertical, c.pads.shear, c.pads.size)
+    return CasingGeometry(c.width, c.height, spacing - c.boss_length + c.wall, c.wall, c.base, c.flange, c.boss_length,
+                          c.rib_thickness, tuple(bores), c.material, pads)
+
+
+@functools.lru_cache(maxsize=4)
+def _casing(geometry, element_size: float, order: int, n_modes: int) -> Superelement:
+    from ..fe.casing import casing_superelement
+
+    return casing_superelement(geometry, element_size, order, n_modes=n_modes)
+
+
+def casing_superelement(machine: Machine) -> Superelement:
+    """The machine's reduced casing, from the on-disk cache (computed on first use) and kept in memory."""
+    c = machine.cms.casing
+    return _casing(casing_geometry(machine), c.element_size, c.element_order, c.n_modes)
+
+
+def shaft_beam(machine: Machine, shaft: str) -> FEModel:
+    """Timoshenko beam model of the bending of ``shaft`` between its bearings (DOFs ``x, y, rx, ry``):
+    gears as rigid disks (mass, and diametral inertia ``m (3 (r_p^2 + r_i^2) + w^2) / 12`` of a disc of
+    the pitch radius) on nodes ``<gear>.centre``, inner rings as point masses on the bearing seats
+    ``<bearing>.shaft``."""
+    s = machine.shafts[shaft]
+    disks = []
+    for g, gear in machine.gears.items():
+        if gear.shaft == shaft:
+            geo = gear_geometry(gear)
+            r2 = (gear.module * gear.n_teeth / 2) ** 2 + (gear.bore_diameter / 2) ** 2
+            disks.append(Disk(f"{g}.centre", gear.position, geo.mass, geo.inertia,
+                              geo.mass * (3 * r2 + gear.face_width**2) / 12))
+    disks += [Disk(f"{b}.shaft", brg.position, brg.inner_ring_mass, 0.0, 0.0)
+              for b, brg in machine.bearings.items() if brg.shaft == shaft]
+    return restrict(shaft_line([Segment(s.length, s.diameter, s.material)], disks,
+                               max_element_length=machine.cms.shafts.element_length), ("x", "y", "rx", "ry"))
+
+
+def shaft_superelement(machine: Machine, shaft: str) -> Superelement:
+    """Craig-Bampton superelement of :func:`shaft_beam`: boundary ``x, y`` of the bearing seats and
+    gear nodes, ``machine.cms.shafts.n_modes`` fixed-interface modes."""
+    beam = shaft_beam(machine, shaft)
+    seats = [name for name in beam.dofs.names if name.endswith((".centre", ".shaft"))]
+    return reduce(beam, {name: "xy" for name in seats}, shaft, n_modes=machine.cms.shafts.n_modes)
+
+
+def perturb(se: Superelement, casing: FECasing, rng: np.random.Generator) -> Superelement:
+    """The reduced casing with its stiffness perturbed as ``casing``'s randomization fields say."""
+    K = se.K * casing.frequency_scale**2
+    nb = se.n_boundary
+    K[:nb, :nb] *= casing.boundary_stiffness_scale
+    factor = np.ones(len(se.frequencies))
+    if casing.frequency_spread > 0:
+        factor = np.exp(rng.normal(0.0, casing.frequency_spread, len(factor)))
+    modal = np.arange(nb, len(se.dofs))
+    K[modal, modal] *= factor**2
+    return dataclasses.replace(se, K=K, frequencies=se.frequencies * casing.frequency_scale * factor)
+
+
+def modal_damping(M: np.ndarray, K: np.ndarray, ratios) -> tuple[np.ndarray, np.ndarray]:
+    """``C = M V diag(2 zeta_r omega_r) V^T M`` over the mass-normalised modes ``V`` of ``(K, M)``:
+    exactly the damping ratios ``zeta_r`` (scalar, or a function of the mode index array) in the
+    component's own modes. Returns ``C`` and the natural frequencies (Hz)."""
+    w2, V = eigh(K, M)
+    omega = np.sqrt(np.abs(w2))
+    zeta = ratios(np.arange(len(w2))) if callable(ratios) else np.full(len(w2), ratios)
+    MV = M @ V
+    return (MV * (2 * zeta * omega)) @ MV.T, omega / (2 * np.pi)
+
+
+def casing_ratios(casing: FECasing):
+    """Damping ratio of each mode of the casing on its pads: the pads' for the rigid-body modes."""
+    return lambda r: np.where(r < _RIGID_ON_PADS, casing.pads.damping_ratio, casing.damping_ratio)
+
+
+def cms_model(machine: Machine, rng: np.random.Generator, virtual_sensor: str = "recovery") -> CmsModel:
+    """Assemble the ``cms`` model of ``machine`` (see the module docstring); ``virtual_sensor`` is
+    ``"recovery"`` (Approach A) or ``"impulse_response"`` (Approach B: the full casing's modal
+    model is attached)."""
+    if machine.cms is None:
+        raise ValueError(f"fidelity: machine {machine.name!r} has no cms section (finite-element casing and shafts)")
+    c = machine.cms.casing
+    casing = perturb(casing_superelement(machine), c, rng)
+    bld = Builder()
+    C_casing, _ = modal_damping(casing.M, casing.K, casing_ratios(c))
+    bld.block(casing.dofs, casing.M, casing.K, C_casing)
+    for shaft in machine.cms.casing.bores:
+        se = shaft_superelement(machine, shaft)
+        bld.block(se.dofs, se.M, se.K, modal_damping(se.M, se.K, machine.cms.shafts.damping_ratio)[0])
+    casing_dofs = set(casing.dofs)
+    model = complete(bld, machine, {}, weighs=lambda name: name.endswith(".y") and name not in casing_dofs)
+
+    sensors = np.zeros((len(machine.sensors), len(model.dofs)))
+    columns = [model.dofs.index(d) for d in casing.dofs]
+    for i, name in enumerate(machine.sensors):
+        p = c.sensors[name]
+        sensors[i, columns] = casing.recovery(casing.full.nearest((p.x, p.y, p.z)), (p.direction,))[0]
+    if virtual_sensor != "impulse_response":
+        return CmsModel(model, sensors, casing)
+    impulse = _impulse_model(machine)
+    impulse = dataclasses.replace(impulse, frequencies=impulse.frequencies * c.frequency_scale)
+    return CmsModel(model, sensors, casing, impulse, casing_ratios(c)(np.arange(len(impulse.frequencies))))
+
+
+@functools.lru_cache(maxsize=4)
+def _impulse_cached(geometry, sensors: tuple, element_size: float, order: int, f_max: float):
+    from ..fe.casing import casing_modal_model
+
+    return casing_modal_model(geometry, dict(sensors), element_size, order, f_max)
+
+
+def _impulse_model(machine: Machine):
+    c = machine.cms.casing
+    sensors = tuple((name, ((p.x, p.y, p.z), p.direction)) for name, p in c.sensors.items())
+    return _impulse_cached(casing_geometry(machine), sensors, c.element_size, c.element_order, c.impulse_response_f_max)

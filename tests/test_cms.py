@@ -1,0 +1,270 @@
+"""Fidelity cms (datagen.sim.cms): assembly, statics, the full-FE reference, randomization, and the
+signals against the lumped model. A coarse casing (trilinear, 30 mm elements, 60 modes) keeps the
+reductions to about a second; the cache goes to a temporary directory."""
+import dataclasses
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.linalg import eigh
+from scipy.signal import find_peaks, welch
+from scipy.sparse.linalg import eigsh
+
+from datagen.diagnostics.bearing import bearing_frequencies, envelope_spectrum
+from datagen.fe.casing import casing_model
+from datagen.machines.load import MachineError, load_machine
+from datagen.sim import bearing as brg
+from datagen.sim.cms import (
+    casing_geometry,
+    casing_superelement,
+    cms_model,
+    perturb,
+    shaft_beam,
+    shaft_superelement,
+)
+from datagen.sim.gear_mesh import mesh_stiffness
+from datagen.sim.lpm import GRAVITY, gear_geometry
+from datagen.sim.simulate import Settings, default_scenario, simulate
+from datagen.sim.statics import mass_matrix, operating_point
+
+COARSE = {"cms.casing.element_size": 0.03, "cms.casing.element_order": 1, "cms.casing.n_modes": 60}
+CMS = Settings(fidelity="cms")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fe_cache(tmp_path_factory):
+    mp = pytest.MonkeyPatch()
+    mp.setenv("GEARBOX_DATAGEN_CACHE", str(tmp_path_factory.mktemp("fe_cache")))
+    yield
+    mp.undo()
+
+
+@pytest.fixture(scope="module")
+def machine():
+    return load_machine("unsw_spur_gearbox", COARSE)
+
+
+def statics(machine, model, load_nm=50.0):
+    hertz = {n: brg.hertz_constant(b) for n, b in machine.bearings.items()}
+    tables = [mesh_stiffness(machine.gears[m.driver], machine.gears[m.driven], (), (), m.samples_per_mesh, 0.0,
+                             np.random.default_rng(0)) for m in machine.meshes]
+    return operating_point(machine, tables, hertz, load_nm, 0.0, model)
+
+
+def test_assembled_size_and_names(machine):
+    cm = cms_model(machine, np.random.default_rng(0))
+    dofs = cm.model.dofs
+    # 24 hub DOFs + 60 casing modes, per shaft 3 nodes x (x, y) + 2 modes, 8 torsional rotors
+    assert len(dofs) == 24 + 60 + 2 * (6 + 2) + 8
+    assert {f"{b}.pedestal.{c}" for b in machine.bearings for c in ("x", "y", "z", "rx", "ry", "rz")} <= set(dofs)
+    assert not any("resonator" in d or d.startswith("casing.x") for d in dofs)
+    assert cm.model.M.shape == (len(dofs), len(dofs)) and np.allclose(cm.model.M, cm.model.M.T)
+
+
+def test_default_model_has_the_seed_size():
+    """The default cms model of the UNSW gearbox: 44 physical + 144 modal coordinates (the seed: 42 + 140)."""
+    m = load_machine("unsw_spur_gearbox")
+    assert m.cms.casing.n_modes == 140 and m.cms.shafts.n_modes == 2
+    physical = 24 + 2 * 6 + len(m.torsion.rotors) + len(m.gears)
+    assert physical == 44
+
+
+def test_static_load_balance(machine):
+    """Each bearing carries half the mesh force T / r_b (gears at midspan), as in the lumped model."""
+    op = statics(machine, cms_model(machine, np.random.default_rng(0)).model)
+    f_mesh = 50.0 / gear_geometry(machine.gears["wheel"]).base_radius
+    assert op.mesh_force[0] == pytest.approx(f_mesh, rel=1e-6)
+    assert np.abs(op.bearing_force[:, 1]) == pytest.approx(np.full(4, f_mesh / 2), rel=1e-6)
+    assert np.abs(op.bearing_force[:, 0]).max() < 1e-6 * f_mesh
+
+
+def test_gravity_loads_the_bearings_with_the_shaft_weight(machine):
+    """With gravity, the bearings carry in addition the weight of shafts, gears and inner rings (the
+    casing's own weight goes to the pads): the load vector of a rigid translation of each superelement."""
+    heavy = dataclasses.replace(machine, operating=dataclasses.replace(machine.operating, gravity=True))
+    model = cms_model(heavy, np.random.default_rng(0)).model
+    op0, op1 = statics(machine, model, 0.0), statics(heavy, model, 0.0)
+    weight = sum(gear_geometry(g).mass for g in machine.gears.values())
+    weight += sum(b.inner_ring_mass for b in machine.bearings.values())
+    weight += sum(s.material.density * np.pi * s.diameter**2 / 4 * s.length for s in machine.shafts.values())
+    carried = -(op1.bearing_force[:, 1] - op0.bearing_force[:, 1]).sum()
+    assert carried == pytest.approx(weight * GRAVITY, rel=1e-6)
+
+
+def test_shaft_superelement_static_compliance_is_timoshenko():
+    """The Guyan block reproduces the static compliance: a point load at a of a simply supported
+    Timoshenko beam deflects ``P a^2 b^2 / (3 E I L) + P a b / (kappa G A L)`` under the load."""
+    m = load_machine("unsw_spur_gearbox", {"gears.pinion.position": "50 mm", **COARSE})
+    se = shaft_superelement(m, "input")
+    s = m.shafts["input"]
+    a, b, L = 0.05, 0.10, s.length
+    E, G = s.material.young, s.material.shear_modulus
+    A, I = np.pi * s.diameter**2 / 4, np.pi * s.diameter**4 / 64
+    nu = s.material.poisson
+    kappa = 6 * (1 + nu) / (7 + 6 * nu)
+    exact = a**2 * b**2 / (3 * E * I * L) + a * b / (kappa * G * A * L)
+    g = se.dofs.index("pinion.centre.y")
+    assert 1.0 / se.K[g, g] == pytest.approx(exact, rel=1e-9)
+
+
+def test_assembled_model_matches_the_full_finite_element_model(machine):
+    """Notes 4.4 (4): the linearised cms model against the unreduced one (full casing and shaft
+    meshes, the same bearing, mesh and drive-train springs): eigenfrequencies within 1 % up to a
+    quarter of the casing's highest fixed-interface mode, and never below the full model's."""
+    cm = cms_model(machine, np.random.default_rng(0))
+    op = statics(machine, cm.model)
+    f_cms = np.sqrt(np.abs(eigh(op.K0, mass_matrix(op.model), eigvals_only=True))) / (2 * np.pi)
+
+    parts = [casing_model(casing_geometry(machine), 0.03, 1)] + [shaft_beam(machine, s) for s in machine.shafts]
+    names = list(op.model.dofs)
+    theta = [i for i, d in enumerate(names) if d.endswith(".theta")]
+    offsets = np.cumsum([0] + [p.n_dofs for p in parts])
+    n_full = offsets[-1] + len(theta)
+    column = {}  # cms coordinate -> full DOF, for the physical ones
+    for p, off in zip(parts, offsets):
+        for k, label in enumerate(p.dofs.labels()):
+            if label in names:
+                column[names.index(label)] = off + k
+    for j, i in enumerate(theta):
+        column[i] = offsets[-1] + j
+    Gf = np.zeros((op.model.G.shape[0], n_full))
+    for i, j in column.items():
+        Gf[:, j] = op.model.G[:, i]
+    assert np.allclose(np.abs(op.model.G).sum(), np.abs(Gf).sum())  # G touches physical DOFs only
+    K_theta = op.model.K[np.ix_(theta, theta)]
+    M_theta = np.diag(np.diag(op.model.M)[theta])
+    K = sp.block_diag([p.K for p in parts] + [K_theta]) + sp.csr_array(Gf.T @ op.Kt @ Gf)
+    M = sp.block_diag([p.M for p in parts] + [M_theta])
+    w, _ = eigsh(sp.csc_array(K), k=40, M=sp.csc_array(M), sigma=-1.0)
+    f_full = np.sort(np.sqrt(np.abs(w)) / (2 * np.pi))
+    band = f_full < casing_superelement(machine).frequencies[-1] / 4
+    assert band.sum() >= 20
+    assert np.all(f_cms[:40][band] >= f_full[band] * (1 - 1e-6))
+    assert np.max(np.abs(f_cms[:40][band] / f_full[band] - 1)) < 0.01
+
+
+def test_randomization_perturbs_the_reduced_casing_without_reducing_again(machine):
+    se = casing_superelement(machine)
+    c = machine.cms.casing
+    free = lambda s: np.sqrt(np.abs(eigh(s.K, s.M, eigvals_only=True))) / (2 * np.pi)
+    scaled = perturb(se, dataclasses.replace(c, frequency_scale=1.1), np.random.default_rng(0))
+    assert free(scaled) == pytest.approx(1.1 * free(se), rel=1e-9)
+    spread = dataclasses.replace(c, frequency_spread=0.05)
+    a, b = (perturb(se, spread, np.random.default_rng(s)) for s in (1, 1))
+    assert np.array_equal(a.K, b.K)
+    ratio = a.frequencies / se.frequencies
+    assert 0.01 < np.std(np.log(ratio)) < 0.1 and np.allclose(np.diag(a.K)[se.n_boundary:], (2 * np.pi * a.frequencies) ** 2)
+    stiff = perturb(se, dataclasses.replace(c, boundary_stiffness_scale=2.0), np.random.default_rng(0))
+    assert np.allclose(stiff.K[:24, :24], 2 * se.K[:24, :24]) and np.array_equal(stiff.K[24:, 24:], se.K[24:, 24:])
+    # through the machine: a randomized parameter reaches the simulation, the reduction is reused
+    wobbly = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.frequency_scale": 1.1})
+    assert casing_superelement(wobbly) is casing_superelement(machine)
+    k = cms_model(wobbly, np.random.default_rng(0)).model.K
+    k0 = cms_model(machine, np.random.default_rng(0)).model.K
+    hub = [i for i, d in enumerate(cms_model(machine, np.random.default_rng(0)).model.dofs) if d.startswith("casing.")]
+    assert np.allclose(np.diag(k)[hub], 1.21 * np.diag(k0)[hub])
+
+
+@pytest.fixture(scope="module")
+def outer_race(machine):
+    sc = default_scenario(machine, "bearing_outer_race")
+    return {fid: simulate(machine, sc, 1.0, 3, Settings(fidelity=fid)) for fid in ("lpm", "cms")}
+
+
+def test_cms_and_lpm_agree_on_the_low_frequency_lines(machine, outer_race):
+    """Both fidelities show the outer-race fault at BPFO in the envelope spectrum and the gear mesh
+    lines in the spectrum, at the same frequencies (the seed's Figure 10: same low-frequency content)."""
+    sp_ = machine.operating.speed_hz
+    b = machine.bearings["output_de"]  # the output shaft turns at the input speed (32:32)
+    bpfo = bearing_frequencies(b.n_balls, b.ball_diameter, b.pitch_diameter, np.degrees(b.contact_angle), sp_).bpfo
+    gmf = machine.gears["pinion"].n_teeth * sp_
+    for fid, rec in outer_race.items():
+        y = rec.accel["casing_above_output_de"]
+        f, env = envelope_spectrum(y, rec.fs, band=(2e3, 12e3))
+        near = (f > 0.5 * bpfo) & (f < 1.5 * bpfo)
+        assert f[near][np.argmax(env[near])] == pytest.approx(bpfo, rel=0.02), fid
+        assert env[near].max() > 5 * np.median(env[(f > 20) & (f < 500)]), fid
+        spec = np.abs(np.fft.rfft(y))
+        fr = np.fft.rfftfreq(len(y), 1 / rec.fs)
+        for line in (gmf, 2 * gmf):
+            i = np.argmin(np.abs(fr - line))
+            assert spec[i] > 5 * np.median(spec[(fr > line - 50) & (fr < line + 50)]), (fid, line)
+
+
+def test_cms_shows_more_high_frequency_resonances(outer_race):
+    """The two-mode lumped casing has few resonances above 2 kHz; the finite-element casing many."""
+    counts = {}
+    for fid, rec in outer_race.items():
+        f, p = welch(rec.accel["casing_above_output_de"], rec.fs, nperseg=4096)
+        band = (f > 2e3) & (f < 18e3)
+        peaks, _ = find_peaks(10 * np.log10(p[band]), prominence=6.0)
+        counts[fid] = len(peaks)
+    assert counts["cms"] > 2 * counts["lpm"], counts
+
+
+def test_cms_runs_are_deterministic_and_seeded(machine):
+    sc = default_scenario(machine, "bearing_inner_race")
+    a, b, c = (simulate(machine, sc, 0.1, s, CMS) for s in (5, 5, 6))
+    assert np.array_equal(a.accel["casing_x"], b.accel["casing_x"])
+    assert not np.array_equal(a.accel["casing_x"], c.accel["casing_x"])
+    assert a.params["settings"]["fidelity"] == "cms" and a.params["derived"]["n_dof"] == 24 + 60 + 16 + 8
+
+
+def test_cms_needs_a_cms_section():
+    rig = load_machine("bearing_rig")
+    with pytest.raises(ValueError, match="fidelity: machine 'bearing_rig' has no cms section"):
+        simulate(rig, default_scenario(rig), 0.01, 0, CMS)
+    with pytest.raises(ValueError, match="fidelity: unknown 'fem'"):
+        simulate(rig, default_scenario(rig), 0.01, 0, Settings(fidelity="fem"))
+
+
+@pytest.mark.parametrize("override, field", [
+    ({"cms.casing.bores.output.x": "0.25 m"}, "cms.casing.bores"),
+    ({"cms.casing.bores.output.y": "0.15 m"}, "cms.casing.bores"),
+    ({"cms.casing.sensors.casing_x.x": "1 m"}, "cms.casing.sensors.casing_x"),
+    ({"bearings.output_nde.position": "0.14 m"}, "cms.casing"),
+    ({"cms.casing.bores.input.boss_radius": "0.02 m"}, "cms.casing.bores.input.boss_radius"),
+    ({"cms.casing.sensors.casing_x.direction": "w"}, "cms.casing.sensors.casing_x.direction"),
+])
+def test_inconsistent_casing_is_refused_naming_the_field(override, field):
+    with pytest.raises(MachineError) as e:
+        load_machine("unsw_spur_gearbox", override)
+    assert any(line.strip().startswith(field) for line in str(e.value).splitlines()), str(e.value)
+
+
+def test_both_fidelities_write_the_same_shard_schema(tmp_path):
+    """A dataset built with fidelity cms has the columns and types of an lpm one; verify re-simulates it."""
+    import json
+
+    import pyarrow.parquet as pq
+
+    from datagen.dataset import runner, storage
+
+    schemas = {}
+    for fid in ("lpm", "cms"):
+        path = tmp_path / f"{fid}.yaml"
+        path.write_text(f"""
+schema_version: 1
+name: tiny_{fid}
+seed: 3
+machine:
+  preset: unsw_spur_gearbox
+  overrides: {{cms.casing.element_size: 0.03, cms.casing.element_order: 1, cms.casing.n_modes: 60}}
+fidelity: {fid}
+signal: {{duration_s: 0.05}}
+samples_per_class: 1
+classes:
+  - {{name: healthy, type: healthy}}
+  - {{name: outer, type: bearing_outer_race, size_mm: 1.0}}
+randomize:
+  cms.casing.frequency_scale: {{uniform: [0.95, 1.05]}}
+splits: {{fractions: {{train: 0.5, test: 0.5}}}}
+""")
+        out = tmp_path / fid
+        runner.build(str(path), str(out), jobs=1, progress=False)
+        shard = min((out / "data").glob("*.parquet"))
+        schemas[fid] = pq.read_schema(shard).remove_metadata()
+    assert schemas["cms"].equals(schemas["lpm"])
+    assert runner.verify(str(tmp_path / "cms"), n_resimulate=2) == []
+    params = json.loads(storage.open_dataset(str(tmp_path / "cms")).row("tiny_cms-0000001")["params"])
+    assert params["settings"]["fidelity"] == "cms"

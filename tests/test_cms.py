@@ -268,3 +268,57 @@ splits: {{fractions: {{train: 0.5, test: 0.5}}}}
     assert runner.verify(str(tmp_path / "cms"), n_resimulate=2) == []
     params = json.loads(storage.open_dataset(str(tmp_path / "cms")).row("tiny_cms-0000001")["params"])
     assert params["settings"]["fidelity"] == "cms"
+
+
+def test_impulse_response_sensor_agrees_with_recovery_below_the_cutoff_and_extends_it(machine, outer_race):
+    """Approach B (bearing forces through the full casing's impulse responses) against Approach A
+    (the Craig-Bampton recovery, the same simulation): the same band powers within 1 dB below half
+    the highest fixed-interface mode (12.4 kHz here), more above it, where A has no modes."""
+    full = dataclasses.replace(machine, cms=dataclasses.replace(machine.cms, casing=dataclasses.replace(
+        machine.cms.casing, impulse_response_f_max=20e3)))
+    sc = default_scenario(machine, "bearing_outer_race")
+    b = simulate(full, sc, 1.0, 3, Settings(fidelity="cms", virtual_sensor="impulse_response"))
+    a = outer_race["cms"]
+    f_last = casing_superelement(machine).frequencies[-1]
+    for name in machine.sensors:
+        f, pa = welch(a.accel[name], a.fs, nperseg=2048)
+        _, pb = welch(b.accel[name], b.fs, nperseg=2048)
+        for lo, hi in ((50, 500), (500, 1500), (1500, 3000), (3000, f_last / 2)):
+            band = (f >= lo) & (f < hi)
+            assert abs(10 * np.log10(pb[band].sum() / pa[band].sum())) < 1.0, (name, lo)
+        band = (f > f_last) & (f < 19e3)
+        assert 10 * np.log10(pb[band].sum() / pa[band].sum()) > 3.0, name
+    assert np.array_equal(a.tacho, b.tacho) and a.labels == b.labels
+
+
+def test_imported_casing_matrices_give_the_built_casings_signals(machine, tmp_path):
+    """The casing imported as full FE matrices (reduced here) or as a Craig-Bampton superelement
+    exported elsewhere (no basis: the sensor on a hub) behaves as the casing built from the geometry."""
+    from datagen.fe.matrices_io import write_matrices, write_superelement
+
+    full = casing_model(casing_geometry(machine), 0.03, 1)
+    write_matrices(tmp_path / "casing.npz", full.M, full.K, dofs=full.dofs.labels())
+    at = {name: full.dofs.labels([full.dofs.find(full.dofs.nearest((p.x, p.y, p.z)), p.direction)[0]])[0]
+          for name, p in machine.cms.casing.sensors.items()}
+    sensors = {f"cms.casing.sensors.{name}.node": label.rpartition(".")[0] for name, label in at.items()}
+    imported = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / "casing.npz"),
+                                                  **sensors})
+    sc = default_scenario(machine, "bearing_outer_race")
+    a, b = (simulate(m, sc, 0.05, 1, CMS) for m in (machine, imported))
+    for name in machine.sensors:
+        assert np.allclose(b.accel[name], a.accel[name], rtol=1e-6, atol=1e-9 * np.abs(a.accel[name]).max())
+
+    hub = {"cms.casing.sensors.casing_above_output_de.x": 0.198, "cms.casing.sensors.casing_above_output_de.y": 0.14,
+           "cms.casing.sensors.casing_above_output_de.z": -0.0025}  # the output_de hub centre
+    built = load_machine("unsw_spur_gearbox", {**COARSE, **hub})
+    write_superelement(tmp_path / "cb", casing_superelement(built))  # Matrix Market: no basis
+    reduced = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / "cb"),
+                                                 "cms.casing.sensors.casing_above_output_de.node": "output_de.pedestal",
+                                                 "cms.casing.sensors.casing_x.node": "input_de.pedestal"})
+    c, d = (simulate(m, sc, 0.05, 1, CMS) for m in (built, reduced))
+    y = "casing_above_output_de"
+    assert np.allclose(d.accel[y], c.accel[y], rtol=1e-6, atol=1e-9 * np.abs(c.accel[y]).max())
+    with pytest.raises(ValueError, match="impulse_response needs the full casing model"):
+        simulate(reduced, sc, 0.01, 1, Settings(fidelity="cms", virtual_sensor="impulse_response"))
+    with pytest.raises(MachineError, match="cms.casing.matrices: no such file"):
+        load_machine("unsw_spur_gearbox", {"cms.casing.matrices": str(tmp_path / "nope.npz"), **sensors})

@@ -35,6 +35,7 @@ from skfem.models.elasticity import lame_parameters
 
 from ..machines.schema import Material
 from .cache import cached
+from .frf import ModalModel, modal_model, read_modal_model, write_modal_model
 from .model import COMPONENTS, FEModel, Superelement, dof_map, rigid_links, with_springs
 from .reduction import reduce
 
@@ -274,7 +275,8 @@ def casing_superelement(g: CasingGeometry, element_size: float = 0.0125, order: 
 
 
 def casing_modal_model(g: CasingGeometry, sensors: dict[str, tuple[tuple[float, float, float], str]],
-                       element_size: float = 0.0125, order: int = 2, f_max: float = 25e3, directory=None):
+                       element_size: float = 0.0125, order: int = 2, f_max: float = 25e3,
+                       directory=None) -> ModalModel:
     """The normal modes of the full housing below ``f_max`` (Hz) between the bearing forces and the
     accelerometers (a :class:`datagen.fe.frf.ModalModel`), for the virtual sensors of "Approach B"
     (:func:`datagen.fe.frf.force_response`); computed once per geometry, mesh, cut-off and sensor
@@ -296,8 +298,6 @@ def casing_modal_model(g: CasingGeometry, sensors: dict[str, tuple[tuple[float, 
         :func:`hub_boundary` (``input_de.pedestal.x``, ``input_de.pedestal.y``, ...); outputs:
         one DOF per sensor, named after the sensors.
     """
-    from .frf import ModalModel, modal_model, read_modal_model, write_modal_model
-
     points = {str(name): (tuple(float(c) for c in point), str(comp)) for name, (point, comp) in sensors.items()}
     bad = {name: comp for name, (_, comp) in points.items() if comp not in ("x", "y", "z")}
     if bad:

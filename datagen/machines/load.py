@@ -736,11 +736,25 @@ def _check_operating(m: Machine) -> list[str]:
 
 
 def _check_cms(m: Machine) -> list[str]:
-    """The finite-element casing must carry every shaft with bearings, at the bearing spacing of the
-    shafts and the centre distance of the gears, and place every sensor on it."""
+    """An imported casing needs its file and named sensor nodes; a built one its dimensions, a bore
+    for every shaft with bearings at the gears' centre distance, the shafts' common bearing spacing
+    and every sensor on it."""
     if m.cms is None:
         return []
-    c, out = m.cms.casing, []
+    c = m.cms.casing
+    out = [f"cms.casing.sensors: no position for sensor {s!r}" for s in m.sensors if s not in c.sensors]
+    out += [f"cms.casing.sensors.{s}: {s!r} is not a sensor of the machine ({', '.join(m.sensors)})"
+            for s in c.sensors if s not in m.sensors]
+    if c.matrices is not None:
+        if not Path(c.matrices).exists():
+            out.append(f"cms.casing.matrices: no such file or directory {c.matrices!r}")
+        out += [f"cms.casing.sensors.{s}.node: needed with imported matrices (a node name in them)"
+                for s, p in c.sensors.items() if p.node is None]
+        return out
+    out += [f"cms.casing.{f}: needed to build the casing (or import it with cms.casing.matrices)"
+            for f in ("width", "height", "wall", "base", "material") if getattr(c, f) is None]
+    if any(getattr(c, f) is None for f in ("width", "height", "wall", "base")):
+        return out
     lined = [s for s in m.shafts if any(b.shaft == s for b in m.bearings.values())]
     out += [f"cms.casing.bores.{s}: shaft {s!r} has no bearings" for s in c.bores if s not in lined]
     out += [f"cms.casing.bores: no bore for shaft {s!r}" for s in lined if s not in c.bores]
@@ -767,11 +781,11 @@ def _check_cms(m: Machine) -> list[str]:
         if abs(math.hypot(ba.x - bb.x, ba.y - bb.y) - centre) > 1e-4 or abs(ba.y - bb.y) > 1e-4:
             out.append(f"cms.casing.bores: shafts {a.shaft!r} and {b.shaft!r} must lie side by side (equal y) at the "
                        f"centre distance {centre:g} m of meshes.{i} (the line of action is along y)")
-    out += [f"cms.casing.sensors: no position for sensor {s!r}" for s in m.sensors if s not in c.sensors]
-    out += [f"cms.casing.sensors.{s}: {s!r} is not a sensor of the machine ({', '.join(m.sensors)})"
-            for s in c.sensors if s not in m.sensors]
     depth = (min(spacing.values()) if spacing else 0.0) - c.boss_length + c.wall
     for s, p in c.sensors.items():
+        if None in (p.x, p.y, p.z):
+            out.append(f"cms.casing.sensors.{s}: needs x, y and z on the built casing")
+            continue
         inside = (-c.flange <= p.x <= c.width + c.flange and 0 <= p.y <= c.height
                   and -max(c.flange, c.boss_length) <= p.z <= depth + max(c.flange, c.boss_length))
         if not inside:

@@ -175,12 +175,14 @@ class CasingBore:
 
 @dataclass(frozen=True)
 class CasingSensor:
-    """An accelerometer on the finite-element casing: the node nearest ``(x, y, z)``."""
+    """An accelerometer on the finite-element casing: the node nearest ``(x, y, z)`` of the built
+    casing, or the named ``node`` of imported casing matrices."""
 
-    x: float  # m
-    y: float  # m
-    z: float  # m, along the shafts from the outer face of the front bearing wall
+    x: float | None = None  # m
+    y: float | None = None  # m
+    z: float | None = None  # m, along the shafts from the outer face of the front bearing wall
     direction: str = "y"  # "x", "y" or "z"
+    node: str | None = None
 
 
 @dataclass(frozen=True)
@@ -189,19 +191,22 @@ class FECasing:
 
     Its depth follows from the shafts: the bearing centres sit at mid-length of the hubs. The
     ``*_scale`` and ``frequency_spread`` fields perturb the reduced model (domain randomization
-    without reducing again)."""
+    without reducing again). With ``matrices`` (a full FE model to reduce, or a Craig-Bampton
+    superelement, in a format of :mod:`datagen.fe.matrices_io`, its hub centre nodes named
+    ``<bearing>.pedestal``) the casing is imported and its geometry fields are not needed."""
 
-    width: float  # m, x
-    height: float  # m, y, base plate included
-    wall: float  # m
-    base: float  # m
-    material: Material
-    bores: dict[str, CasingBore]  # by shaft name
     sensors: dict[str, CasingSensor]  # by machine sensor name
+    width: float | None = None  # m, x
+    height: float | None = None  # m, y, base plate included
+    wall: float | None = None  # m
+    base: float | None = None  # m
+    material: Material | None = None
+    bores: dict[str, CasingBore] = field(default_factory=dict)  # by shaft name
+    matrices: str | None = None  # path of imported casing matrices, instead of the geometry
     flange: float = 0.02  # m, base plate overhang
     boss_length: float = 0.015  # m, boss protrusion outside a bearing wall
     rib_thickness: float = 0.0  # m; 0: no ribs
-    pads: CasingPads = field(default_factory=CasingPads)
+    pads: CasingPads = field(default_factory=CasingPads)  # imported matrices: only its damping_ratio applies
     element_size: float = 0.0125  # m, largest element edge
     element_order: int = 2  # 2: 20-node hexahedra, 1: trilinear
     n_modes: int = 140  # fixed-interface modes kept

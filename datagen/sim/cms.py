@@ -5,7 +5,9 @@ The components meet at shared physical DOFs (primal assembly, ``M = sum_s L_s^T 
 
 * the casing superelement (:func:`datagen.fe.casing.casing_superelement`): the six DOFs of each
   bearing-housing centre node ``<bearing>.pedestal.{x,y,z,rx,ry,rz}`` and its fixed-interface modes
-  ``casing.mode<k>``; the hub replaces the lumped pedestal, resonator and casing modes;
+  ``casing.mode<k>``; the hub replaces the lumped pedestal, resonator and casing modes. Or an
+  imported casing (``cms.casing.matrices``): full FE matrices reduced here, or a Craig-Bampton
+  superelement exported from another FE code, its hub nodes named ``<bearing>.pedestal``;
 * one superelement per shaft: Timoshenko beams in bending (:func:`datagen.fe.beam.shaft_line`) with
   the gears and inner rings as rigid disks, boundary ``<bearing>.shaft.x/y`` and ``<gear>.centre.x/y``,
   and ``<shaft>.mode<k>``; it replaces the lumped shaft masses and springs;
@@ -35,12 +37,17 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import hashlib
+from pathlib import Path
 
 import numpy as np
 from scipy.linalg import eigh
 
+from ..fe import matrices_io
 from ..fe.beam import Disk, Segment, shaft_line
-from ..fe.model import FEModel, Superelement, restrict
+from ..fe.cache import cached
+from ..fe.frf import modal_model, read_modal_model, write_modal_model
+from ..fe.model import COMPONENTS, FEModel, Superelement, restrict
 from ..fe.reduction import reduce
 from ..machines.schema import FECasing, Machine
 from .lpm import Builder, LumpedModel, complete, gear_geometry
@@ -81,9 +88,52 @@ def _casing(geometry, element_size: float, order: int, n_modes: int) -> Superele
 
 
 def casing_superelement(machine: Machine) -> Superelement:
-    """The machine's reduced casing, from the on-disk cache (computed on first use) and kept in memory."""
+    """The machine's reduced casing, built from its geometry or imported (``cms.casing.matrices``),
+    from the on-disk cache (computed on first use) and kept in memory."""
     c = machine.cms.casing
+    if c.matrices is not None:
+        return _imported(c.matrices, _digest(c.matrices), c.n_modes, _hubs(machine))
     return _casing(casing_geometry(machine), c.element_size, c.element_order, c.n_modes)
+
+
+def _hubs(machine: Machine) -> tuple[str, ...]:
+    return tuple(f"{b}.pedestal" for b in machine.bearings)
+
+
+def _digest(path) -> str:
+    """SHA-256 of a file, or of the files of a directory (names and contents)."""
+    p = Path(path)
+    h = hashlib.sha256()
+    for f in sorted(p.iterdir()) if p.is_dir() else [p]:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()
+
+
+def _is_reduced(path) -> bool:
+    return not matrices_io._physical(matrices_io.read_matrices(path)).all()
+
+
+@functools.lru_cache(maxsize=4)
+def _imported(path: str, digest: str, n_modes: int, hubs: tuple[str, ...]) -> Superelement:
+    """An imported casing: a Craig-Bampton superelement as it is, or a full model reduced here
+    (``n_modes`` fixed-interface modes, the hub nodes' DOFs as the boundary; cached by content)."""
+    where = f"cms.casing.matrices: {path}"
+    if _is_reduced(path):
+        se = matrices_io.read_superelement(path, name="casing")
+    else:
+        model = matrices_io.read_model(path)
+        missing = [h for h in hubs if h not in model.dofs.names]
+        if missing:
+            raise ValueError(f"{where} has no node {', '.join(missing)} (the bearing-housing centres)")
+        boundary = {h: tuple(COMPONENTS[k] for k in sorted(model.dofs.comp[model.dofs.node == model.dofs.names[h]]))
+                    for h in hubs}
+        se = cached({"model": "imported casing", "sha256": digest, "n_modes": n_modes, "boundary": boundary},
+                    lambda: reduce(model, boundary, "casing", n_modes=n_modes))
+    needed = [f"{h}.{d}" for h in hubs for d in "xy" if f"{h}.{d}" not in se.dofs[:se.n_boundary]]
+    if needed:
+        raise ValueError(f"{where} has no boundary DOF {', '.join(needed)}")
+    return se
 
 
 def shaft_beam(machine: Machine, shaft: str) -> FEModel:
@@ -162,13 +212,28 @@ def cms_model(machine: Machine, rng: np.random.Generator, virtual_sensor: str = 
     sensors = np.zeros((len(machine.sensors), len(model.dofs)))
     columns = [model.dofs.index(d) for d in casing.dofs]
     for i, name in enumerate(machine.sensors):
-        p = c.sensors[name]
-        sensors[i, columns] = casing.recovery(casing.full.nearest((p.x, p.y, p.z)), (p.direction,))[0]
+        sensors[i, columns] = _sensor_row(casing, c.sensors[name], name)
     if virtual_sensor != "impulse_response":
         return CmsModel(model, sensors, casing)
     impulse = _impulse_model(machine)
     impulse = dataclasses.replace(impulse, frequencies=impulse.frequencies * c.frequency_scale)
     return CmsModel(model, sensors, casing, impulse, casing_ratios(c)(np.arange(len(impulse.frequencies))))
+
+
+def _sensor_row(casing: Superelement, p, name: str) -> np.ndarray:
+    """Acceleration of a casing sensor over the superelement's coordinates: recovered through the
+    reduction basis, or a boundary DOF of an imported superelement without one."""
+    if casing.basis is not None:
+        node = p.node if p.node is not None else casing.full.nearest((p.x, p.y, p.z))
+        try:
+            return casing.recovery(node, (p.direction,))[0]
+        except KeyError as e:
+            raise ValueError(f"cms.casing.sensors.{name}: {e.args[0]}") from None
+    dof = f"{p.node}.{p.direction}"
+    if dof not in casing.dofs[:casing.n_boundary]:
+        raise ValueError(f"cms.casing.sensors.{name}: {dof} is not a boundary DOF of the imported superelement, "
+                         "which has no basis to recover interior DOFs")
+    return np.eye(len(casing.dofs))[casing.dofs.index(dof)]
 
 
 @functools.lru_cache(maxsize=4)
@@ -180,5 +245,26 @@ def _impulse_cached(geometry, sensors: tuple, element_size: float, order: int, f
 
 def _impulse_model(machine: Machine):
     c = machine.cms.casing
-    sensors = tuple((name, ((p.x, p.y, p.z), p.direction)) for name, p in c.sensors.items())
-    return _impulse_cached(casing_geometry(machine), sensors, c.element_size, c.element_order, c.impulse_response_f_max)
+    if c.matrices is None:
+        sensors = tuple((name, ((p.x, p.y, p.z), p.direction)) for name, p in c.sensors.items())
+        return _impulse_cached(casing_geometry(machine), sensors, c.element_size, c.element_order,
+                               c.impulse_response_f_max)
+    if _is_reduced(c.matrices):
+        raise ValueError(f"virtual_sensor: impulse_response needs the full casing model; cms.casing.matrices "
+                         f"({c.matrices}) holds a reduced superelement")
+    sensors = tuple((name, p.node, p.direction) for name, p in c.sensors.items())
+    return _imported_impulse(c.matrices, _digest(c.matrices), _hubs(machine), sensors, c.impulse_response_f_max)
+
+
+@functools.lru_cache(maxsize=4)
+def _imported_impulse(path: str, digest: str, hubs: tuple, sensors: tuple, f_max: float):
+    model = matrices_io.read_model(path)
+
+    def build():
+        inputs = np.concatenate([model.dofs.find(h, "xy") for h in hubs])
+        outputs = np.array([model.dofs.find(node, (d,))[0] for _, node, d in sensors], dtype=np.int64)
+        mm = modal_model(model, inputs, outputs, f_max)
+        return dataclasses.replace(mm, output_names=tuple(name for name, _, _ in sensors))
+
+    return cached({"model": "imported casing modes", "sha256": digest, "hubs": hubs, "sensors": sensors,
+                   "f_max": float(f_max)}, build, write=write_modal_model, read=read_modal_model)

@@ -22,11 +22,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
-from bench_simulator import step_flops, timed_simulate  # noqa: E402
+from bench_simulator import step_flops, timed_simulate
 
-from datagen.machines.load import load_machine  # noqa: E402
-from datagen.sim.cms import casing_superelement, cms_model  # noqa: E402
-from datagen.sim.simulate import Settings, default_scenario, simulate  # noqa: E402
+from datagen.machines.load import load_machine
+from datagen.sim.cms import casing_superelement, cms_model
+from datagen.sim.simulate import Settings, default_scenario, simulate
 
 
 def speed(machine, settings: Settings, duration: float) -> dict:

@@ -3,7 +3,8 @@
     python benchmarks/bench_reduction.py [--element-size 0.0125] [--f-cut 40000] [--n-modes 140]
                                          [--skip-check]
 
-Prints the mesh (elements, DOFs, non-zeros) and its assembly time; then, each in a fresh process
+The casing is the default machine's (``unsw_spur_gearbox``, ``cms.casing``). Prints the mesh
+(elements, DOFs, non-zeros) and its assembly time; then, each in a fresh process
 so that the peak resident memory is its own, the reduction to the 24 hub DOFs (four bearing
 centre nodes, six DOFs each) with the seed's 140 fixed-interface modes and with all modes below
 ``--f-cut`` (about 2 x 20 kHz): wall time, peak memory, boundary + modal size; finally the
@@ -25,16 +26,20 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from datagen.fe.casing import CasingGeometry, casing_model, hub_boundary
+from datagen.fe.casing import casing_model, hub_boundary
 from datagen.fe.reduction import mac, reduce
+from datagen.machines.load import load_machine
+from datagen.sim.cms import casing_geometry
 
 
 def _reduce_in_child(element_size: float, n_modes: int | None, f_cut: float | None) -> dict:
     code = (
         "import json, resource, time, sys\n"
-        "from datagen.fe.casing import CasingGeometry, casing_model, hub_boundary\n"
+        "from datagen.fe.casing import casing_model, hub_boundary\n"
         "from datagen.fe.reduction import reduce\n"
-        f"g = CasingGeometry(); model = casing_model(g, {element_size})\n"
+        "from datagen.machines.load import load_machine\n"
+        "from datagen.sim.cms import casing_geometry\n"
+        f"g = casing_geometry(load_machine()); model = casing_model(g, {element_size})\n"
         "t = time.perf_counter()\n"
         f"se = reduce(model, hub_boundary(g), 'casing', n_modes={n_modes}, f_cut={f_cut})\n"
         "print(json.dumps({'seconds': time.perf_counter() - t, 'n_boundary': se.n_boundary,"
@@ -74,7 +79,7 @@ def main() -> None:
     ap.add_argument("--skip-check", action="store_true")
     args = ap.parse_args()
 
-    g = CasingGeometry()
+    g = casing_geometry(load_machine())
     t = time.perf_counter()
     model = casing_model(g, args.element_size)
     print(f"casing {g.width} x {g.height} x {g.depth} m, walls {g.wall} m, element size {args.element_size} m: "

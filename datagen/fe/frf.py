@@ -36,6 +36,7 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+import numba
 import numpy as np
 import scipy.fft
 import scipy.sparse as sp
@@ -219,7 +220,7 @@ def force_response(mm: ModalModel, damping_ratio, forces: np.ndarray, fs: float,
     equilibrium under the mean force before the record starts (no start-up step transient).
 
     Memory: the spectra of the ``n_in`` forces and of the ``n_out`` responses (``N / 2 + 1``
-    complex values each) and a 64 MiB block of modal factors; the cost is ``O(N n_modes)``.
+    complex values each); the cost is ``O(N n_modes (n_in + n_out))``, in a compiled loop over the bins.
     """
     forces = np.asarray(forces, dtype=float)
     n_in, n_out = mm.inputs.shape[0], mm.outputs.shape[0]
@@ -244,17 +245,33 @@ def force_response(mm: ModalModel, damping_ratio, forces: np.ndarray, fs: float,
         F[:, i] = scipy.fft.rfft(forces[:, i] - forces[:, i].mean(), N)
     omega = 2 * np.pi * fs * np.arange(n_bins) / N
     omega_r = 2 * np.pi * np.asarray(mm.frequencies, dtype=float)
-    Y = np.empty((n_bins, n_out), dtype=complex)
-    step = max(1, _CHUNK // mm.n_modes)
-    for s in range(0, n_bins, step):
-        modal_force = F[s:s + step] @ mm.inputs  # (n_c, n_r): phi_r^T F
-        modal_force *= _modal_factor(omega[s:s + step], omega_r, zeta)
-        Y[s:s + step] = modal_force @ mm.outputs.T
+    Y = _spectral_response(F, np.ascontiguousarray(mm.inputs, dtype=float),
+                           np.ascontiguousarray(mm.outputs, dtype=float), omega, omega_r, zeta)
     del F
     out = np.empty((n, n_out))
     for o in range(n_out):
         out[:, o] = scipy.fft.irfft(Y[:, o], N)[:n]
     return out
+
+
+@numba.njit(cache=True, fastmath={"contract", "reassoc", "arcp", "nsz"})
+def _spectral_response(F, inputs, outputs, omega, omega_r, zeta):
+    """``Y_o(w) = sum_r phi_o,r (-w^2 / (w_r^2 - w^2 + 2 i zeta_r w_r w)) sum_i phi_i,r F_i(w)`` bin by
+    bin, without the (bins x modes) temporaries of the array form."""
+    n_bins, n_in = F.shape
+    n_r, n_out = omega_r.shape[0], outputs.shape[0]
+    Y = np.zeros((n_bins, n_out), dtype=np.complex128)
+    for k in range(n_bins):
+        w = omega[k]
+        w2 = w * w
+        for r in range(n_r):
+            q = 0j
+            for i in range(n_in):
+                q += inputs[i, r] * F[k, i]
+            q *= -w2 / complex(omega_r[r] ** 2 - w2, 2.0 * zeta[r] * omega_r[r] * w)
+            for o in range(n_out):
+                Y[k, o] += outputs[o, r] * q
+    return Y
 
 
 def write_modal_model(path, mm: ModalModel) -> None:

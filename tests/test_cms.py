@@ -171,24 +171,30 @@ def outer_race(machine):
     return {fid: simulate(machine, sc, 1.0, 3, Settings(fidelity=fid)) for fid in ("lpm", "cms")}
 
 
-def test_cms_and_lpm_agree_on_the_low_frequency_lines(machine, outer_race):
-    """Both fidelities show the outer-race fault at BPFO in the envelope spectrum and the gear mesh
-    lines in the spectrum, at the same frequencies (the seed's Figure 10: same low-frequency content)."""
+@pytest.mark.parametrize("fault, line", [("bearing_outer_race", "bpfo"), ("bearing_inner_race", "bpfi"),
+                                         ("bearing_ball", "two_bsf")])
+def test_cms_and_lpm_agree_on_the_low_frequency_lines(machine, outer_race, fault, line):
+    """Both fidelities show the fault at its characteristic frequency in the envelope spectrum and
+    the gear mesh lines in the spectrum, at the same frequencies (the seed's Figure 10: the same
+    low-frequency content)."""
     sp_ = machine.operating.speed_hz
     b = machine.bearings["output_de"]  # the output shaft turns at the input speed (32:32)
-    bpfo = bearing_frequencies(b.n_balls, b.ball_diameter, b.pitch_diameter, np.degrees(b.contact_angle), sp_).bpfo
+    f0 = getattr(bearing_frequencies(b.n_balls, b.ball_diameter, b.pitch_diameter, np.degrees(b.contact_angle), sp_),
+                 line)
     gmf = machine.gears["pinion"].n_teeth * sp_
-    for fid, rec in outer_race.items():
+    sc = default_scenario(machine, fault)
+    recs = outer_race if fault == "bearing_outer_race" else {
+        fid: simulate(machine, sc, 1.0, 3, Settings(fidelity=fid)) for fid in ("lpm", "cms")}
+    for fid, rec in recs.items():
         y = rec.accel["casing_above_output_de"]
         f, env = envelope_spectrum(y, rec.fs, band=(2e3, 12e3))
-        near = (f > 0.5 * bpfo) & (f < 1.5 * bpfo)
-        assert f[near][np.argmax(env[near])] == pytest.approx(bpfo, rel=0.02), fid
-        assert env[near].max() > 5 * np.median(env[(f > 20) & (f < 500)]), fid
+        at = np.abs(f - f0) < 0.02 * f0  # a ball line has cage-rate sidebands of similar height
+        assert env[at].max() > 5 * np.median(env[(f > 0.5 * f0) & (f < 1.5 * f0)]), fid
         spec = np.abs(np.fft.rfft(y))
         fr = np.fft.rfftfreq(len(y), 1 / rec.fs)
-        for line in (gmf, 2 * gmf):
-            i = np.argmin(np.abs(fr - line))
-            assert spec[i] > 5 * np.median(spec[(fr > line - 50) & (fr < line + 50)]), (fid, line)
+        for mesh in (gmf, 2 * gmf):
+            i = np.argmin(np.abs(fr - mesh))
+            assert spec[i] > 5 * np.median(spec[(fr > mesh - 50) & (fr < mesh + 50)]), (fid, mesh)
 
 
 def test_cms_shows_more_high_frequency_resonances(outer_race):

@@ -328,3 +328,21 @@ def test_imported_casing_matrices_give_the_built_casings_signals(machine, tmp_pa
         simulate(reduced, sc, 0.01, 1, Settings(fidelity="cms", virtual_sensor="impulse_response"))
     with pytest.raises(MachineError, match="cms.casing.matrices: no such file"):
         load_machine("unsw_spur_gearbox", {"cms.casing.matrices": str(tmp_path / "nope.npz"), **sensors})
+
+
+def test_a_manifest_may_not_randomize_the_reduction(tmp_path):
+    """Randomizing the casing's geometry or mesh would reduce it again for every recording: refused,
+    naming the field; randomizing the reduced model is fine."""
+    from datagen.dataset.manifest import ManifestError, manifest_from_dict
+
+    base = {"schema_version": 1, "name": "r", "seed": 0, "machine": {"preset": "unsw_spur_gearbox"},
+            "fidelity": "cms", "signal": {"duration_s": 0.1}, "samples_per_class": 1,
+            "classes": [{"name": "healthy", "type": "healthy"}]}
+    ok = manifest_from_dict({**base, "randomize": {"cms.casing.frequency_scale": {"uniform": [0.9, 1.1]},
+                                                   "cms.casing.damping_ratio": {"uniform": [0.01, 0.03]}}})
+    assert ok.fidelity == "cms" and ok.virtual_sensor == "recovery"
+    for path in ("cms.casing.wall", "cms.casing.bores.*.radius"):
+        with pytest.raises(ManifestError) as e:
+            manifest_from_dict({**base, "randomize": {path: {"relative": 0.1}}})
+        assert any(p.startswith(f"randomize.{path}: ") and "changes the finite-element casing" in p
+                   for p in e.value.problems), e.value.problems

@@ -613,6 +613,7 @@ class _Parser:
         self.machine = None
         self.leaves: dict[str, tuple] = {}  # machine path -> (SI value, SI unit)
         self.machine_path, self.extra = None, {}
+        self.fidelity, self.virtual_sensor = "lpm", "recovery"
 
     # ---------------------------------------------------------------- helpers
 
@@ -832,6 +833,7 @@ class _Parser:
         if fidelity not in FIDELITIES:
             self.problem("fidelity", f"unknown fidelity {fidelity!r}; available: {', '.join(FIDELITIES)}")
         virtual_sensor = d.get("virtual_sensor", "recovery")
+        self.fidelity, self.virtual_sensor = fidelity, virtual_sensor
         if virtual_sensor not in VIRTUAL_SENSORS:
             self.problem("virtual_sensor", f"unknown virtual sensor {virtual_sensor!r}; available: "
                                            f"{', '.join(VIRTUAL_SENSORS)}")
@@ -1506,10 +1508,13 @@ class _Parser:
 
     def check_randomized(self, items: list[Randomized], overrides) -> None:
         """Load the machine with every randomized parameter at the low, then at the high end of its
-        support (the machine's rules are ranges, so the ends are the extremes)."""
+        support (the machine's rules are ranges, so the ends are the extremes). With fidelity cms, a
+        parameter may not change the finite-element casing or its reduction, computed once."""
         by_path = {r.path: r for r in items}
         base = {**overrides, **self.extra}
         reported = set()
+        if self.fidelity == "cms":
+            self.check_reduction_fixed(items, base)
         for end, pick in (("low", 0), ("high", 1)):
             values = {r.path: r.dist.support()[pick] for r in items}
             try:
@@ -1526,6 +1531,19 @@ class _Parser:
                     if (where, line) not in reported:
                         reported.add((where, line))
                         self.problem(where, why)
+
+    def check_reduction_fixed(self, items: list[Randomized], base: dict) -> None:
+        from ..sim.cms import reduction_key
+
+        for r in items:
+            try:
+                low, high = (load_machine(self.machine_path, {**base, r.path: r.dist.support()[k]}) for k in (0, 1))
+            except MachineError:
+                continue  # reported by check_randomized
+            if low.cms is not None and reduction_key(low, self.virtual_sensor) != reduction_key(high, self.virtual_sensor):
+                self.problem(f"randomize.{r.pattern}", f"{r.path} changes the finite-element casing or its reduction, "
+                             "computed once and cached (minutes each): randomize the reduced model instead "
+                             "(cms.casing.frequency_scale, frequency_spread, boundary_stiffness_scale, damping_ratio)")
 
     # splits -----------------------------------------------------------------------------------
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 import time
 from dataclasses import dataclass
 
@@ -137,6 +138,8 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     todo = [s for s in shards if not (storage.exists(f"{out}/data/{s.name}")
                                       and storage.exists(f"{out}/.build/{s.name}.json"))]
     n_jobs = jobs or joblib.cpu_count()
+    if manifest.fidelity == "cms" and todo:
+        _prepare_cms(manifest, progress)
     t0 = time.perf_counter()
     results = []
     with _backend(backend, scheduler), _progress(progress, sum(len(s.specs) for s in todo)) as bar:
@@ -224,6 +227,20 @@ class _backend:
         if self.client is not None:
             self.client.close()
         return False
+
+
+def _prepare_cms(manifest, progress: bool) -> None:
+    """The reduced casing (and the full casing's modes for the impulse response) computed here, once,
+    rather than by the first worker of each process while the others wait behind its lock."""
+    from ..sim.cms import prepare
+
+    t = time.perf_counter()
+    if progress:
+        print("fidelity cms: the reduced casing from the cache, or computed and cached (minutes, first use only)",
+              file=sys.stderr, flush=True)
+    prepare(manifest.nominal_machine, manifest.virtual_sensor)
+    if progress:
+        print(f"fidelity cms: ready in {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
 
 
 def _progress(enabled: bool, total: int):

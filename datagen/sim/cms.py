@@ -96,6 +96,26 @@ def casing_superelement(machine: Machine) -> Superelement:
     return _casing(casing_geometry(machine), c.element_size, c.element_order, c.n_modes)
 
 
+def reduction_key(machine: Machine, virtual_sensor: str = "recovery") -> tuple:
+    """What the cached computations of ``machine`` depend on: the casing's geometry (or imported
+    file), mesh and reduction settings, and for the impulse response its cut-off and sensors. Two
+    machines with the same key share them; a parameter that changes it must not vary per recording."""
+    c = machine.cms.casing
+    source = (c.matrices, _digest(c.matrices)) if c.matrices is not None else casing_geometry(machine)
+    key = (source, c.element_size, c.element_order, c.n_modes)
+    if virtual_sensor == "impulse_response":
+        key += (c.impulse_response_f_max, tuple(sorted(c.sensors.items())))
+    return key
+
+
+def prepare(machine: Machine, virtual_sensor: str = "recovery") -> None:
+    """Compute (or find in the cache) the reduced casing, and the full casing's modal model for the
+    impulse response, before any recording needs them."""
+    casing_superelement(machine)
+    if virtual_sensor == "impulse_response":
+        _impulse_model(machine)
+
+
 def _hubs(machine: Machine) -> tuple[str, ...]:
     return tuple(f"{b}.pedestal" for b in machine.bearings)
 

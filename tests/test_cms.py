@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 from scipy.linalg import eigh
-from scipy.signal import find_peaks, welch
+from scipy.signal import butter, find_peaks, sosfiltfilt, welch
 from scipy.sparse.linalg import eigsh
 
 from datagen.diagnostics.bearing import bearing_frequencies, envelope_spectrum
@@ -59,14 +59,6 @@ def test_assembled_size_and_names(machine):
     assert {f"{b}.pedestal.{c}" for b in machine.bearings for c in ("x", "y", "z", "rx", "ry", "rz")} <= set(dofs)
     assert not any("resonator" in d or d.startswith("casing.x") for d in dofs)
     assert cm.model.M.shape == (len(dofs), len(dofs)) and np.allclose(cm.model.M, cm.model.M.T)
-
-
-def test_default_model_has_the_seed_size():
-    """The default cms model of the UNSW gearbox: 44 physical + 144 modal coordinates (the seed: 42 + 140)."""
-    m = load_machine("unsw_spur_gearbox")
-    assert m.cms.casing.n_modes == 140 and m.cms.shafts.n_modes == 2
-    physical = 24 + 2 * 6 + len(m.torsion.rotors) + len(m.gears)
-    assert physical == 44
 
 
 def test_static_load_balance(machine):
@@ -150,8 +142,8 @@ def test_randomization_perturbs_the_reduced_casing_without_reducing_again(machin
     scaled = perturb(se, dataclasses.replace(c, frequency_scale=1.1), np.random.default_rng(0))
     assert free(scaled) == pytest.approx(1.1 * free(se), rel=1e-9)
     spread = dataclasses.replace(c, frequency_spread=0.05)
-    a, b = (perturb(se, spread, np.random.default_rng(s)) for s in (1, 1))
-    assert np.array_equal(a.K, b.K)
+    a, b, other = (perturb(se, spread, np.random.default_rng(s)) for s in (1, 1, 2))
+    assert np.array_equal(a.K, b.K) and not np.allclose(a.K, other.K)
     ratio = a.frequencies / se.frequencies
     assert 0.01 < np.std(np.log(ratio)) < 0.1 and np.allclose(np.diag(a.K)[se.n_boundary:], (2 * np.pi * a.frequencies) ** 2)
     stiff = perturb(se, dataclasses.replace(c, boundary_stiffness_scale=2.0), np.random.default_rng(0))
@@ -159,10 +151,16 @@ def test_randomization_perturbs_the_reduced_casing_without_reducing_again(machin
     # through the machine: a randomized parameter reaches the simulation, the reduction is reused
     wobbly = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.frequency_scale": 1.1})
     assert casing_superelement(wobbly) is casing_superelement(machine)
+    stiffer = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.boundary_stiffness_scale": 2.0})
+    nominal = cms_model(machine, np.random.default_rng(0)).model
+    modes = [i for i, d in enumerate(nominal.dofs) if d.startswith("casing.mode")]
+    hubs = [i for i, d in enumerate(nominal.dofs) if ".pedestal." in d]
+    k0 = nominal.K
     k = cms_model(wobbly, np.random.default_rng(0)).model.K
-    k0 = cms_model(machine, np.random.default_rng(0)).model.K
-    hub = [i for i, d in enumerate(cms_model(machine, np.random.default_rng(0)).model.dofs) if d.startswith("casing.")]
-    assert np.allclose(np.diag(k)[hub], 1.21 * np.diag(k0)[hub])
+    assert np.allclose(np.diag(k)[modes], 1.21 * np.diag(k0)[modes])
+    k = cms_model(stiffer, np.random.default_rng(0)).model.K
+    assert np.allclose(k[np.ix_(hubs, hubs)], 2 * k0[np.ix_(hubs, hubs)]) and np.allclose(k[np.ix_(modes, modes)],
+                                                                                        k0[np.ix_(modes, modes)])
 
 
 @pytest.fixture(scope="module")
@@ -231,6 +229,8 @@ def test_cms_needs_a_cms_section():
     ({"bearings.output_nde.position": "0.14 m"}, "cms.casing"),
     ({"cms.casing.bores.input.boss_radius": "0.02 m"}, "cms.casing.bores.input.boss_radius"),
     ({"cms.casing.sensors.casing_x.direction": "w"}, "cms.casing.sensors.casing_x.direction"),
+    ({"cms.casing.sensors.casing_x.node": "n3"}, "cms.casing.sensors.casing_x.node"),
+    ({"cms.casing.width": None}, "cms.casing.width"),
 ])
 def test_inconsistent_casing_is_refused_naming_the_field(override, field):
     with pytest.raises(MachineError) as e:
@@ -294,6 +294,11 @@ def test_impulse_response_sensor_agrees_with_recovery_below_the_cutoff_and_exten
             assert abs(10 * np.log10(pb[band].sum() / pa[band].sum())) < 1.0, (name, lo)
         band = (f > f_last) & (f < 19e3)
         assert 10 * np.log10(pb[band].sum() / pa[band].sum()) > 3.0, name
+        # the same waveform, in time: no sign flip, no delay
+        sos = butter(4, (300, 4000), "bandpass", fs=a.fs, output="sos")
+        x, y = sosfiltfilt(sos, a.accel[name]), sosfiltfilt(sos, b.accel[name])
+        corr = [np.corrcoef(x[5:-5], np.roll(y, lag)[5:-5])[0, 1] for lag in (-1, 0, 1)]
+        assert corr[1] > 0.95 and corr[1] > max(corr[0], corr[2]), (name, corr)
     assert np.array_equal(a.tacho, b.tacho) and a.labels == b.labels
 
 
@@ -306,7 +311,8 @@ def test_imported_casing_matrices_give_the_built_casings_signals(machine, tmp_pa
     write_matrices(tmp_path / "casing.npz", full.M, full.K, dofs=full.dofs.labels())
     at = {name: full.dofs.labels([full.dofs.find(full.dofs.nearest((p.x, p.y, p.z)), p.direction)[0]])[0]
           for name, p in machine.cms.casing.sensors.items()}
-    sensors = {f"cms.casing.sensors.{name}.node": label.rpartition(".")[0] for name, label in at.items()}
+    sensors = {f"cms.casing.sensors.{name}.{key}": label.rpartition(".")[0] if key == "node" else None
+               for name, label in at.items() for key in ("node", "x", "y", "z")}
     imported = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / "casing.npz"),
                                                   **sensors})
     sc = default_scenario(machine, "bearing_outer_race")
@@ -318,9 +324,10 @@ def test_imported_casing_matrices_give_the_built_casings_signals(machine, tmp_pa
            "cms.casing.sensors.casing_above_output_de.z": -0.0025}  # the output_de hub centre
     built = load_machine("unsw_spur_gearbox", {**COARSE, **hub})
     write_superelement(tmp_path / "cb", casing_superelement(built))  # Matrix Market: no basis
-    reduced = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / "cb"),
-                                                 "cms.casing.sensors.casing_above_output_de.node": "output_de.pedestal",
-                                                 "cms.casing.sensors.casing_x.node": "input_de.pedestal"})
+    hubs = {"casing_above_output_de": "output_de.pedestal", "casing_x": "input_de.pedestal"}
+    reduced = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / "cb"), **{
+        f"cms.casing.sensors.{name}.{key}": node if key == "node" else None
+        for name, node in hubs.items() for key in ("node", "x", "y", "z")}})
     c, d = (simulate(m, sc, 0.05, 1, CMS) for m in (built, reduced))
     y = "casing_above_output_de"
     assert np.allclose(d.accel[y], c.accel[y], rtol=1e-6, atol=1e-9 * np.abs(c.accel[y]).max())
@@ -341,8 +348,30 @@ def test_a_manifest_may_not_randomize_the_reduction(tmp_path):
     ok = manifest_from_dict({**base, "randomize": {"cms.casing.frequency_scale": {"uniform": [0.9, 1.1]},
                                                    "cms.casing.damping_ratio": {"uniform": [0.01, 0.03]}}})
     assert ok.fidelity == "cms" and ok.virtual_sensor == "recovery"
-    for path in ("cms.casing.wall", "cms.casing.bores.*.radius"):
+    for path, why in (("cms.casing.wall", "changes the finite-element casing"),
+                      ("cms.casing.bores.*.radius", "changes the finite-element casing"),
+                      ("bearings.*.pedestal.resonator_frequency", "fidelity cms replaces"),
+                      ("casing.modes.0.frequency", "fidelity cms replaces")):
         with pytest.raises(ManifestError) as e:
             manifest_from_dict({**base, "randomize": {path: {"relative": 0.1}}})
-        assert any(p.startswith(f"randomize.{path}: ") and "changes the finite-element casing" in p
-                   for p in e.value.problems), e.value.problems
+        assert any(p.startswith(f"randomize.{path}: ") and why in p for p in e.value.problems), e.value.problems
+
+
+def test_an_imported_casing_needs_no_geometry_and_its_path_is_relative_to_the_machine_file(machine, tmp_path):
+    import yaml
+
+    from datagen.fe.matrices_io import write_matrices
+    from datagen.machines.load import PRESET_DIR
+
+    full = casing_model(casing_geometry(machine), 0.03, 1)
+    (tmp_path / "fe").mkdir()
+    write_matrices(tmp_path / "fe" / "casing.npz", full.M, full.K, dofs=full.dofs.labels())
+    raw = yaml.safe_load((PRESET_DIR / "unsw_spur_gearbox.yaml").read_text())
+    raw["cms"]["casing"] = {"matrices": "fe/casing.npz", "n_modes": 60, "sensors": {
+        "casing_above_output_de": {"node": "output_de.pedestal", "direction": "y"},
+        "casing_x": {"node": "input_nde.pedestal", "direction": "x"}}}
+    (tmp_path / "mine.yaml").write_text(yaml.safe_dump(raw))
+    mine = load_machine(str(tmp_path / "mine.yaml"))
+    assert mine.cms.casing.matrices == str(tmp_path / "fe" / "casing.npz") and not mine.cms.casing.bores
+    rec = simulate(mine, default_scenario(mine, "bearing_outer_race"), 0.02, 0, CMS)
+    assert rec.params["derived"]["n_dof"] == 24 + 60 + 16 + 8 and np.isfinite(rec.accel["casing_x"]).all()

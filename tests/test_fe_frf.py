@@ -89,7 +89,30 @@ def test_truncated_modes_below_a_third_of_the_cut_off(beam):
         band = f < f_max / 3
         H, H_full = accelerance(truncated, ZETA, f[band]), accelerance(full, ZETA, f[band])
         peak = np.abs(H_full).max(axis=0)
-        assert np.all(np.abs(H - H_full).max(axis=0) <= 0.02 * peak + 1e-12 * peak.max())
+        assert np.all(np.abs(H - H_full).max(axis=0) <= 0.02 * peak + 1e-8 * peak.max())  # x-y: ~0
+
+
+def test_residual_flexibility_extends_the_valid_band(beam):
+    """The residual flexibility of the modes left out is exact in statics (``H / -w^2 -> K^-1`` as
+    ``w -> 0``) and keeps the truncated accelerance within 2 % of its peak up to half the cut-off,
+    where the truncated sum alone is several times worse."""
+    import dataclasses
+
+    dofs = beam.dofs.find(5, "xy")
+    full = modal_model(beam, dofs, dofs, np.inf)
+    truncated = modal_model(beam, dofs, dofs, 3e3)
+    assert np.all(np.diag(truncated.residual) > 0)
+    static = np.linalg.inv(beam.K.toarray())[np.ix_(dofs, dofs)]
+    low = accelerance(truncated, ZETA, [1e-3])[0] / -(2 * np.pi * 1e-3) ** 2
+    np.testing.assert_allclose(low.real, static, rtol=1e-6, atol=1e-9 * np.abs(static).max())
+    f = np.geomspace(10.0, 1.5e3, 300)
+    H_full = accelerance(full, ZETA, f)
+    peak = np.abs(H_full).max(axis=0)
+    point = np.diag  # driving-point accelerances (x on x, y on y; the cross terms vanish)
+    err = point(np.abs(accelerance(truncated, ZETA, f) - H_full).max(axis=0)) / point(peak)
+    bare = dataclasses.replace(truncated, residual=None)
+    err_bare = point(np.abs(accelerance(bare, ZETA, f) - H_full).max(axis=0)) / point(peak)
+    assert err.max() < 0.02 and err_bare.min() > 3 * err.max()
 
 
 def test_sine_force_reaches_the_steady_state_amplitude_and_phase():

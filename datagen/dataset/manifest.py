@@ -137,6 +137,7 @@ VIRTUAL_SENSORS = ("recovery", "impulse_response")
 DISTRIBUTIONS = ("fixed", "uniform", "log_uniform", "truncated_normal", "choice", "grid")
 DEG = math.pi / 180.0
 
+_LPM_ONLY = re.compile(r"casing\.|bearings\.[^.]+\.pedestal\.|sensors\.[^.]+\.(node|direction)$")
 TOP_KEYS = ("schema_version", "name", "description", "version", "seed", "output", "machine", "fidelity",
             "virtual_sensor", "signal",
             "samples_per_class", "total", "classes", "operating_conditions", "noise", "randomize", "splits",
@@ -1514,7 +1515,7 @@ class _Parser:
         base = {**overrides, **self.extra}
         reported = set()
         if self.fidelity == "cms":
-            self.check_reduction_fixed(items, base)
+            self.check_cms_randomized(items, base)
         for end, pick in (("low", 0), ("high", 1)):
             values = {r.path: r.dist.support()[pick] for r in items}
             try:
@@ -1532,10 +1533,16 @@ class _Parser:
                         reported.add((where, line))
                         self.problem(where, why)
 
-    def check_reduction_fixed(self, items: list[Randomized], base: dict) -> None:
+    def check_cms_randomized(self, items: list[Randomized], base: dict) -> None:
+        """No randomized parameter may be one the cms model does not use, or one its cached
+        reduction depends on."""
         from ..sim.cms import reduction_key
 
         for r in items:
+            if _LPM_ONLY.match(r.path):
+                self.problem(f"randomize.{r.pattern}", f"{r.path} belongs to the lumped model's casing, pedestals "
+                             "or sensor nodes, which fidelity cms replaces; it would not vary anything")
+                continue
             try:
                 low, high = (load_machine(self.machine_path, {**base, r.path: r.dist.support()[k]}) for k in (0, 1))
             except MachineError:

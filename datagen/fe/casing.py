@@ -25,6 +25,7 @@ springs at the corners and one rigid-body-element centre node per bearing.
 """
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass, field
 
@@ -74,8 +75,8 @@ def _unsw_bores() -> tuple[Bore, ...]:
 class CasingGeometry:
     """Dimensions (m) of the housing; defaults roughly the UNSW spur gearbox [A]: steel, 35 kg,
     80 301 DOF with 12.5 mm elements. The housing centres lie at ``z = (wall - boss_length)/2``
-    and ``depth - (wall - boss_length)/2``, 0.205 m apart (the lumped model assumes 0.15 m
-    between bearing centres)."""
+    and ``depth - (wall - boss_length)/2``, ``depth + boss_length - wall`` apart (0.205 m here;
+    :func:`datagen.sim.cms.casing_geometry` sets the depth from a machine's bearing spacing)."""
 
     width: float = 0.30  # x, across the shafts
     height: float = 0.25  # y, base plate included
@@ -310,6 +311,6 @@ def casing_modal_model(g: CasingGeometry, sensors: dict[str, tuple[tuple[float, 
         inputs = np.concatenate([model.dofs.find(name, "xy") for name in hub_boundary(g)])
         outputs = np.array([model.dofs.find(model.dofs.nearest(p), c)[0] for p, c in points.values()], dtype=np.int64)
         mm = modal_model(model, inputs, outputs, f_max)
-        return ModalModel(mm.frequencies, mm.inputs, mm.outputs, mm.input_names, tuple(points))
+        return dataclasses.replace(mm, output_names=tuple(points))
 
     return cached(settings, build, directory, write=write_modal_model, read=read_modal_model)

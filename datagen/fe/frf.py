@@ -15,9 +15,14 @@ is the sum of single-degree-of-freedom terms
 
     A_oi(omega) = sum_r phi_o,r phi_i,r (-omega^2) / (omega_r^2 - omega^2 + 2 i zeta_r omega_r omega).
 
-Keeping only the modes below ``f_max`` truncates the sum: accurate well below ``f_max`` (the
-missing modes contribute their residual flexibility, ``-omega^2 phi_o phi_i / omega_r^2``,
-small while ``omega << omega_r``).
+Keeping only the modes below ``f_max`` truncates the sum; the missing modes still respond
+quasi-statically below ``f_max``, with their residual flexibility (Craig & Kurdila 2006, §11.5)
+
+    R_oi = [K^{-1}]_oi - sum_{r kept} phi_o,r phi_i,r / omega_r^2,
+
+which :func:`modal_model` computes (one solve per input with the factorisation of ``K``) and the
+accelerance adds as ``-omega^2 R_oi``: exact at ``omega = 0`` and accurate to a few % up to about
+half the cut-off, where the truncated sum alone is not.
 
 References
 ----------
@@ -57,7 +62,8 @@ class ModalModel:
     ``frequencies`` (n_r,) are the undamped natural frequencies (Hz) in increasing order;
     ``inputs`` (n_in, n_r) and ``outputs`` (n_out, n_r) the rows of the mass-normalised mode
     shapes (``Phi^T M Phi = I``, units kg^-1/2) at the input and output DOFs, named
-    ``input_names`` and ``output_names`` (``"output_de.pedestal.x"``, or a sensor's name).
+    ``input_names`` and ``output_names`` (``"output_de.pedestal.x"``, or a sensor's name);
+    ``residual`` (n_out, n_in) the residual flexibility of the modes left out (m/N), or ``None``.
     """
 
     frequencies: np.ndarray
@@ -65,6 +71,7 @@ class ModalModel:
     outputs: np.ndarray
     input_names: tuple[str, ...]
     output_names: tuple[str, ...]
+    residual: np.ndarray | None = None
 
     def __post_init__(self):
         n_r = len(self.frequencies)
@@ -110,11 +117,17 @@ def modal_model(model: FEModel, inputs, outputs, f_max: float) -> ModalModel:
         raise ValueError(f"modal_model: a finite f_max is needed for a model of {model.n_dofs} DOFs")
     lu = reduction._factorize(K, "K is singular; ground the model (springs, supports) to find its modes")
     omega2, Phi = reduction._fixed_interface_modes(K, M, lu, None, f_max)
-    del lu
     rows_in, rows_out = Phi[inputs], Phi[outputs]
     del Phi
+    residual = None  # every mode kept: nothing left out
+    if len(omega2) < model.n_dofs:
+        unit = np.zeros((model.n_dofs, len(inputs)))
+        unit[inputs, np.arange(len(inputs))] = 1.0
+        residual = lu.solve(unit)[outputs] - (rows_out / omega2) @ rows_in.T  # [K^-1]_oi minus the kept modes
+        del unit
+    del lu
     return ModalModel(np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi), rows_in, rows_out,
-                      model.dofs.labels(inputs), model.dofs.labels(outputs))
+                      model.dofs.labels(inputs), model.dofs.labels(outputs), residual)
 
 
 def _modal_damping(mm: ModalModel, damping_ratio) -> np.ndarray:
@@ -161,6 +174,8 @@ def accelerance(mm: ModalModel, damping_ratio, f: np.ndarray) -> np.ndarray:
     for s in range(0, len(omega), step):
         G = _modal_factor(omega[s:s + step], omega_r, zeta)
         H[s:s + step] = (G[:, None, :] * mm.outputs[None]) @ mm.inputs.T
+    if mm.residual is not None:
+        H -= omega[:, None, None] ** 2 * mm.residual
     return H
 
 
@@ -212,8 +227,8 @@ def force_response(mm: ModalModel, damping_ratio, forces: np.ndarray, fs: float,
     exact continuous-time response. This includes the direct term of the accelerance
     (``H -> sum_r phi_o phi_i``: a force accelerates the mass at once, a Dirac in the
     continuous-time impulse response) and the modes above ``fs / 2``, which cannot ring at
-    this sampling rate but still respond quasi-statically to the force in the band; no mode is
-    dropped.
+    this sampling rate but still respond quasi-statically to the force in the band; no mode of
+    the modal model is dropped, and those beyond it enter through the residual flexibility.
 
     The mean of each force is removed first: the accelerance vanishes at ``omega = 0``, so a
     constant force gives no steady acceleration, and the structure is taken to be in static
@@ -247,6 +262,8 @@ def force_response(mm: ModalModel, damping_ratio, forces: np.ndarray, fs: float,
     omega_r = 2 * np.pi * np.asarray(mm.frequencies, dtype=float)
     Y = _spectral_response(F, np.ascontiguousarray(mm.inputs, dtype=float),
                            np.ascontiguousarray(mm.outputs, dtype=float), omega, omega_r, zeta)
+    if mm.residual is not None:
+        Y -= (omega[:, None] ** 2) * (F @ mm.residual.T)
     del F
     out = np.empty((n, n_out))
     for o in range(n_out):
@@ -279,6 +296,8 @@ def write_modal_model(path, mm: ModalModel) -> None:
     arrays = {"frequencies": np.asarray(mm.frequencies, dtype=float), "inputs": np.asarray(mm.inputs, dtype=float),
               "outputs": np.asarray(mm.outputs, dtype=float), "input_names": np.array(mm.input_names, dtype=str),
               "output_names": np.array(mm.output_names, dtype=str)}
+    if mm.residual is not None:
+        arrays["residual"] = np.asarray(mm.residual, dtype=float)
     _atomic(Path(path), lambda f: np.savez(f, **arrays))
 
 
@@ -287,4 +306,5 @@ def read_modal_model(path) -> ModalModel:
     with np.load(path, allow_pickle=False) as z:
         n_r = len(z["frequencies"])
         return ModalModel(z["frequencies"], z["inputs"].reshape(-1, n_r), z["outputs"].reshape(-1, n_r),
-                          tuple(str(s) for s in z["input_names"]), tuple(str(s) for s in z["output_names"]))
+                          tuple(str(s) for s in z["input_names"]), tuple(str(s) for s in z["output_names"]),
+                          z["residual"] if "residual" in z.files else None)

@@ -297,7 +297,11 @@ class _Shape(NamedTuple):
 
 
 def _load(name_or_path: str, overrides) -> tuple[Machine, dict[str, str]]:
-    return _build_and_check(f"machine {name_or_path!r}", _read_yaml(name_or_path), overrides)
+    raw = _read_yaml(name_or_path)
+    casing = (raw.get("cms") or {}).get("casing") if isinstance(raw.get("cms"), dict) else None
+    if isinstance(casing, dict) and isinstance(casing.get("matrices"), str):  # relative to the machine file
+        casing["matrices"] = str(_yaml_file(name_or_path).parent / Path(casing["matrices"]).expanduser())
+    return _build_and_check(f"machine {name_or_path!r}", raw, overrides)
 
 
 def _build_and_check(label: str, raw: dict, overrides=()) -> tuple[Machine, dict[str, str]]:
@@ -318,7 +322,7 @@ def _build_and_check(label: str, raw: dict, overrides=()) -> tuple[Machine, dict
     return machine, ctx.sources
 
 
-def _read_yaml(name_or_path: str) -> dict:
+def _yaml_file(name_or_path: str) -> Path:
     path = Path(name_or_path)
     if path.suffix not in (".yaml", ".yml") and path.parent == Path("."):
         if name_or_path not in list_presets():
@@ -327,8 +331,13 @@ def _read_yaml(name_or_path: str) -> dict:
                 "(or give the path of a .yaml file)"
             )
         path = PRESET_DIR / f"{name_or_path}.yaml"
+    return path.resolve()
+
+
+def _read_yaml(name_or_path: str) -> dict:
+    path = _yaml_file(name_or_path)
     try:
-        raw = _parse_yaml(str(path.resolve()), path.stat().st_mtime_ns)
+        raw = _parse_yaml(str(path), path.stat().st_mtime_ns)
     except OSError as e:
         raise MachineError(f"cannot read machine file {path}: {e.strerror}") from e
     except yaml.YAMLError as e:
@@ -750,6 +759,8 @@ def _check_cms(m: Machine) -> list[str]:
             out.append(f"cms.casing.matrices: no such file or directory {c.matrices!r}")
         out += [f"cms.casing.sensors.{s}.node: needed with imported matrices (a node name in them)"
                 for s, p in c.sensors.items() if p.node is None]
+        out += [f"cms.casing.sensors.{s}: a node of imported matrices has no x, y, z to give"
+                for s, p in c.sensors.items() if p.node is not None and (p.x, p.y, p.z) != (None, None, None)]
         return out
     out += [f"cms.casing.{f}: needed to build the casing (or import it with cms.casing.matrices)"
             for f in ("width", "height", "wall", "base", "material") if getattr(c, f) is None]
@@ -783,6 +794,10 @@ def _check_cms(m: Machine) -> list[str]:
                        f"centre distance {centre:g} m of meshes.{i} (the line of action is along y)")
     depth = (min(spacing.values()) if spacing else 0.0) - c.boss_length + c.wall
     for s, p in c.sensors.items():
+        if p.node is not None:
+            out.append(f"cms.casing.sensors.{s}.node: only for imported matrices (cms.casing.matrices); "
+                       "on the built casing give x, y and z")
+            continue
         if None in (p.x, p.y, p.z):
             out.append(f"cms.casing.sensors.{s}: needs x, y and z on the built casing")
             continue

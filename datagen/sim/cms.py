@@ -59,7 +59,6 @@ _RIGID_ON_PADS = 6  # the casing's lowest modes: its rigid-body motion on the ru
 class CmsModel:
     model: LumpedModel
     sensors: np.ndarray  # (n_sensors, n) acceleration recovery rows over model.dofs (Approach A)
-    casing: Superelement  # the casing superelement as assembled (perturbed)
     impulse: object = None  # datagen.fe.frf.ModalModel of the full casing (Approach B), else None
     impulse_damping: np.ndarray | None = None  # (n_r,) damping ratio of each of its modes
 
@@ -120,17 +119,32 @@ def _hubs(machine: Machine) -> tuple[str, ...]:
     return tuple(f"{b}.pedestal" for b in machine.bearings)
 
 
-def _digest(path) -> str:
-    """SHA-256 of a file, or of the files of a directory (names and contents)."""
+def _files(path) -> list[Path]:
     p = Path(path)
+    return sorted(f for f in p.iterdir() if f.is_file()) if p.is_dir() else [p]
+
+
+def _digest(path) -> str:
+    """SHA-256 of a file, or of the files of a directory (names and contents); computed again only
+    when a file's size or modification time changes."""
+    return _hashed(str(path), tuple((f.name, f.stat().st_size, f.stat().st_mtime_ns) for f in _files(path)))
+
+
+@functools.lru_cache(maxsize=16)
+def _hashed(path: str, signature: tuple) -> str:
     h = hashlib.sha256()
-    for f in sorted(p.iterdir()) if p.is_dir() else [p]:
+    for f in _files(path):
         h.update(f.name.encode())
         h.update(f.read_bytes())
     return h.hexdigest()
 
 
 def _is_reduced(path) -> bool:
+    return _has_modal_coordinates(str(path), _digest(path))
+
+
+@functools.lru_cache(maxsize=16)
+def _has_modal_coordinates(path: str, digest: str) -> bool:
     return not matrices_io._physical(matrices_io.read_matrices(path)).all()
 
 
@@ -196,15 +210,15 @@ def perturb(se: Superelement, casing: FECasing, rng: np.random.Generator) -> Sup
     return dataclasses.replace(se, K=K, frequencies=se.frequencies * casing.frequency_scale * factor)
 
 
-def modal_damping(M: np.ndarray, K: np.ndarray, ratios) -> tuple[np.ndarray, np.ndarray]:
+def modal_damping(M: np.ndarray, K: np.ndarray, ratios) -> np.ndarray:
     """``C = M V diag(2 zeta_r omega_r) V^T M`` over the mass-normalised modes ``V`` of ``(K, M)``:
     exactly the damping ratios ``zeta_r`` (scalar, or a function of the mode index array) in the
-    component's own modes. Returns ``C`` and the natural frequencies (Hz)."""
+    component's own modes."""
     w2, V = eigh(K, M)
     omega = np.sqrt(np.abs(w2))
     zeta = ratios(np.arange(len(w2))) if callable(ratios) else np.full(len(w2), ratios)
     MV = M @ V
-    return (MV * (2 * zeta * omega)) @ MV.T, omega / (2 * np.pi)
+    return (MV * (2 * zeta * omega)) @ MV.T
 
 
 def casing_ratios(casing: FECasing):
@@ -221,11 +235,10 @@ def cms_model(machine: Machine, rng: np.random.Generator, virtual_sensor: str = 
     c = machine.cms.casing
     casing = perturb(casing_superelement(machine), c, rng)
     bld = Builder()
-    C_casing, _ = modal_damping(casing.M, casing.K, casing_ratios(c))
-    bld.block(casing.dofs, casing.M, casing.K, C_casing)
-    for shaft in machine.cms.casing.bores:
+    bld.block(casing.dofs, casing.M, casing.K, modal_damping(casing.M, casing.K, casing_ratios(c)))
+    for shaft in dict.fromkeys(b.shaft for b in machine.bearings.values()):
         se = shaft_superelement(machine, shaft)
-        bld.block(se.dofs, se.M, se.K, modal_damping(se.M, se.K, machine.cms.shafts.damping_ratio)[0])
+        bld.block(se.dofs, se.M, se.K, modal_damping(se.M, se.K, machine.cms.shafts.damping_ratio))
     casing_dofs = set(casing.dofs)
     model = complete(bld, machine, {}, weighs=lambda name: name.endswith(".y") and name not in casing_dofs)
 
@@ -234,10 +247,15 @@ def cms_model(machine: Machine, rng: np.random.Generator, virtual_sensor: str = 
     for i, name in enumerate(machine.sensors):
         sensors[i, columns] = _sensor_row(casing, c.sensors[name], name)
     if virtual_sensor != "impulse_response":
-        return CmsModel(model, sensors, casing)
+        return CmsModel(model, sensors)
     impulse = _impulse_model(machine)
-    impulse = dataclasses.replace(impulse, frequencies=impulse.frequencies * c.frequency_scale)
-    return CmsModel(model, sensors, casing, impulse, casing_ratios(c)(np.arange(len(impulse.frequencies))))
+    # the full casing perturbed alike: all frequencies scaled (its flexibility by the inverse
+    # square), each mode's moved by its own random factor
+    factor = c.frequency_scale * (np.exp(rng.normal(0.0, c.frequency_spread, impulse.n_modes))
+                                  if c.frequency_spread > 0 else 1.0)
+    residual = None if impulse.residual is None else impulse.residual / c.frequency_scale**2
+    impulse = dataclasses.replace(impulse, frequencies=impulse.frequencies * factor, residual=residual)
+    return CmsModel(model, sensors, impulse, casing_ratios(c)(np.arange(impulse.n_modes)))
 
 
 def _sensor_row(casing: Superelement, p, name: str) -> np.ndarray:

@@ -34,7 +34,7 @@ class ModalSystem:
     I1: np.ndarray
     P: np.ndarray  # (m, n_c) modal input matrix
     R: np.ndarray  # (n_r, m) readout rows: generalised coordinates then mesh velocities
-    S: np.ndarray  # (n_s, m) sensor acceleration rows
+    S: np.ndarray  # (n_s, m) sensor acceleration rows, then velocity rows
     D: np.ndarray  # (n_s, n_c) sensor feedthrough
     h: float
 
@@ -51,11 +51,12 @@ def etd_coefficients(lam: np.ndarray, h: float):
 
 
 def modal_system(M: np.ndarray, K0: np.ndarray, C0: np.ndarray, B: np.ndarray, readout: np.ndarray,
-                 velocity_readout: np.ndarray, sensors: np.ndarray, h: float) -> ModalSystem:
+                 velocity_readout: np.ndarray, sensors: np.ndarray, h: float,
+                 velocities: np.ndarray | None = None) -> ModalSystem:
     """Diagonalise the linearised model ``M x'' + C0 x' + K0 x = B u`` (``M`` diagonal, given as a
     vector, or a full symmetric matrix) for step ``h``; ``readout`` and ``velocity_readout`` are rows
     over the DOFs whose displacement / velocity the force model needs, ``sensors`` rows whose
-    acceleration is recorded."""
+    acceleration is recorded, and ``velocities`` rows whose velocity is recorded after them."""
     n = len(M)
 
     def solve(X):  # M^-1 X
@@ -75,8 +76,9 @@ def modal_system(M: np.ndarray, K0: np.ndarray, C0: np.ndarray, B: np.ndarray, r
     Bm = solve(B)
     P = Vinv[sel][:, n:] @ Bm
     R = np.vstack([readout @ V_k[:n], velocity_readout @ V_k[n:]]) * w
-    S = (sensors @ V_k[n:]) * (w * lam_k)
-    D = sensors @ Bm
+    velocities = np.zeros((0, n)) if velocities is None else velocities
+    S = np.vstack([(sensors @ V_k[n:]) * (w * lam_k), (velocities @ V_k[n:]) * w])
+    D = np.vstack([sensors @ Bm, np.zeros((len(velocities), Bm.shape[1]))])
     E, I0, I1 = etd_coefficients(lam_k, h)
     return ModalSystem(lam_k, w, E, I0, I1, P, R, S, D, h)
 

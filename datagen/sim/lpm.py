@@ -264,7 +264,6 @@ def complete(bld: Builder, machine: Machine, k_res: dict[str, float], weighs) ->
     def mass_times(v):
         return M * v if M.ndim == 1 else M @ v
 
-
     # external loads: load torque (resisting, in the load rotor's sense), rigid-body inertial torque
     # per unit input angular acceleration, radial load on the first shaft, gravity
     loads = {"load_torque": -bld.vector({f"{tor.load}.theta": 1.0})}

@@ -29,6 +29,9 @@ class Decimator:
     def __init__(self, fir: np.ndarray, factor: int, first: int, n_out: int, n_channels: int):
         self.fir, self.factor, self.first, self.n_out = fir[::-1].copy(), factor, first, n_out
         self.half = (len(fir) - 1) // 2
+        if first < self.half:
+            raise ValueError(f"Decimator: the first centre {first} lies within the filter's half length {self.half} "
+                             "of the start")
         self.buffer = np.zeros((0, n_channels))
         self.start = 0  # internal index of buffer[0]
         self.out = np.empty((n_out, n_channels))

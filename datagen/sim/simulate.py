@@ -103,7 +103,10 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     G = mirror[:, None] * model.G
     sensors = sensor_rows(machine, model) if structure is None else structure.sensors
     B = np.column_stack([G.T, model.loads["load_torque"], model.loads["inertial"]])
-    system = modal_system(model.M, op.K0, op.C0, B, G, G[2 * n_b:], sensors, h)
+    impulse = None if structure is None else structure.impulse
+    # Approach B also needs the bearings' relative velocities, for their contact damping force
+    system = modal_system(model.M, op.K0, op.C0, B, G, G[2 * n_b:], sensors, h,
+                          G[:2 * n_b] if impulse is not None else None)
 
     pad = 4 * settings.oversampling * 64  # internal samples beyond both ends for the filter edges
     n_settle = int(round(settings.settle_s * fs)) + pad
@@ -119,15 +122,16 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
 
     fm_initial = copy.deepcopy(fm) if settings.record_forces else None
     n_s = sensors.shape[0]
-    block_out = np.empty((_BLOCK, n_s))
+    block_out = np.empty((_BLOCK, system.S.shape[0]))
     internal = np.empty((n_total, n_s)) if settings.record_forces else None
     fir = antialias_filter(settings.oversampling, settings.passband, settings.antialias_attenuation_db)
     decimator = Decimator(fir, settings.oversampling, n_settle - 1, n_out, n_s)
     record = np.zeros((n_total if settings.record_forces else 0, n_g))
-    impulse = None if structure is None else structure.impulse
     if impulse is not None:  # Approach B: the bearing forces on the casing hubs, decimated with some history
         names = list(machine.bearings)
-        hub = np.array([2 * names.index(n.split(".")[0]) + "xy".index(n[-1]) for n in impulse.input_names])
+        hub = np.array([2 * names.index(n.rpartition(".")[0].removesuffix(".pedestal")) + "xy".index(n[-1])
+                        for n in impulse.input_names])
+        contact_damping = np.repeat([b.damping for b in machine.bearings.values()], 2)[hub]
         n_hist = int(settings.settle_s * fs_out)
         forces_out = Decimator(fir, settings.oversampling, n_settle - 1 - n_hist * settings.oversampling, n_hist + n_out,
                                len(hub))
@@ -148,17 +152,18 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
         rec = record[start:stop] if settings.record_forces else record[:stop - start] if impulse is not None else record
         out = block_out[:stop - start]
         done = run_block(z, pu, *arrays, kin.angle(t) - theta_0, ext(t), out, rec, force_sum, refine, False)
-        worst = np.max(np.abs(out[:done])) if done else 0.0
+        worst = np.max(np.abs(out[:done, :n_s])) if done else 0.0
         if done < stop - start or not worst < _MAX_ACCEL:
             raise SimulationError(
                 f"integration diverged at t = {t0 + h * (start + done):.6f} s (acceleration {worst:.3g} m/s^2): "
                 f"the nonlinear contact forces are too stiff for the step h = {h:.3g} s; raise operating.fs_out "
                 f"or check the bearing/mesh stiffness and clearance")
-        decimator.push(out)
-        if impulse is not None:
-            forces_out.push(rec[:done, hub] * mirror[hub])
+        if impulse is None:
+            decimator.push(out)
+        else:  # Hertzian and viscous contact forces on the hub, in the unmirrored frame
+            forces_out.push((rec[:done, hub] + contact_damping * out[:done, n_s + hub]) * mirror[hub])
         if internal is not None:
-            internal[start:stop] = out
+            internal[start:stop] = out[:, :n_s]
 
     accel = {}
     if impulse is not None:

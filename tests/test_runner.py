@@ -121,8 +121,17 @@ def start_and_interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
                 break
             time.sleep(0.02)
         assert proc.poll() is None, f"the build ended before it could be interrupted: {proc.communicate()}"
-        os.killpg(proc.pid, sig)
-        stdout, stderr = proc.communicate(timeout=60)
+        # a Ctrl-C that reaches the main process inside joblib's result retrieval can be lost under
+        # heavy load (joblib/loky#477, joblib#181): press it again, as a user would
+        for _ in range(20):
+            os.killpg(proc.pid, sig)
+            try:
+                stdout, stderr = proc.communicate(timeout=3)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+        else:
+            stdout, stderr = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)

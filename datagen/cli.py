@@ -263,6 +263,15 @@ def _simulate(args: argparse.Namespace) -> int:
             raise ValueError(f"{path}: the folder {path.parent} does not exist")
     machine = load_machine(args.machine, machine_overrides)
     scenario = default_scenario(machine, args.fault, fault, **scenario)
+    if args.virtual_sensor != "recovery" and args.fidelity != "cms":
+        raise ValueError("--virtual-sensor: applies to --fidelity cms only")
+    if args.fidelity == "cms":
+        from .sim.cms import prepare, require_cms
+
+        require_cms(machine)
+        print("datagen: fidelity cms: the reduced casing from the cache (on first use it is computed, "
+              "a few minutes)", file=sys.stderr, flush=True)
+        prepare(machine, args.virtual_sensor)
     start = time.perf_counter()
     try:
         rec = simulate(machine, scenario, args.duration, args.seed,

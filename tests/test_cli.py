@@ -60,6 +60,8 @@ def test_help_documents_the_commands(capsys):
         (["simulate", "--fault", "bearing_inner_race", "--set", "fault.sise=2mm"], "fault.sise: unknown field"),
         (["simulate", "--set", "scenario.speed_kind=ramp"], "scenario.speed_kind: unknown scenario field"),
         (["simulate", "--out", "no/such/dir/x.parquet"], "the folder no/such/dir does not exist"),
+        (["simulate", "--machine", "bearing_rig", "--fidelity", "cms"], "fidelity: machine 'bearing_rig' has no cms"),
+        (["simulate", "--virtual-sensor", "impulse_response"], "--virtual-sensor: applies to --fidelity cms only"),
         ([], "required"),
     ],
 )

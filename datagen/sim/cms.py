@@ -107,9 +107,15 @@ def reduction_key(machine: Machine, virtual_sensor: str = "recovery") -> tuple:
     return key
 
 
+def require_cms(machine: Machine) -> None:
+    if machine.cms is None:
+        raise ValueError(f"fidelity: machine {machine.name!r} has no cms section (finite-element casing and shafts)")
+
+
 def prepare(machine: Machine, virtual_sensor: str = "recovery") -> None:
     """Compute (or find in the cache) the reduced casing, and the full casing's modal model for the
     impulse response, before any recording needs them."""
+    require_cms(machine)
     casing_superelement(machine)
     if virtual_sensor == "impulse_response":
         _impulse_model(machine)
@@ -230,8 +236,7 @@ def cms_model(machine: Machine, rng: np.random.Generator, virtual_sensor: str = 
     """Assemble the ``cms`` model of ``machine`` (see the module docstring); ``virtual_sensor`` is
     ``"recovery"`` (Approach A) or ``"impulse_response"`` (Approach B: the full casing's modal
     model is attached)."""
-    if machine.cms is None:
-        raise ValueError(f"fidelity: machine {machine.name!r} has no cms section (finite-element casing and shafts)")
+    require_cms(machine)
     c = machine.cms.casing
     casing = perturb(casing_superelement(machine), c, rng)
     bld = Builder()

@@ -6,7 +6,7 @@
 # randomized (all its frequencies +-5 %, each fixed-interface frequency by a further 3 % rms, hub
 # stiffness +-20 %, modal damping 1-4 %) so that a classifier does not learn one casing.
 #
-# The first build reduces the default casing (about 6e4 DOF; minutes, see docs/performance.md)
+# The first build reduces the default casing (67,086 DOF; about 2 minutes, see docs/cms.md)
 # and caches it under $GEARBOX_DATAGEN_CACHE (default ~/.cache/gearbox-datagen/fe); every worker
 # and every later build reads it. virtual_sensor: impulse_response convolves the bearing forces
 # with the full casing's impulse responses instead (Approach B; one more cached computation).

@@ -173,6 +173,12 @@ def _imported(path: str, digest: str, n_modes: int, hubs: tuple[str, ...]) -> Su
     needed = [f"{h}.{d}" for h in hubs for d in "xy" if f"{h}.{d}" not in se.dofs[:se.n_boundary]]
     if needed:
         raise ValueError(f"{where} has no boundary DOF {', '.join(needed)}")
+    nb = se.n_boundary
+    K_mm, M_mm = se.K[nb:, nb:], se.M[nb:, nb:]
+    if not (np.allclose(K_mm, np.diag(np.diag(K_mm)), atol=1e-9 * np.abs(K_mm).max(initial=1.0))
+            and np.allclose(M_mm, np.eye(len(M_mm)), atol=1e-6)):
+        raise ValueError(f"{where}: the modal coordinates are not mass-normalised fixed-interface modes "
+                         "(the modal blocks of M and K must be I and diag(omega^2))")
     return se
 
 
@@ -253,6 +259,9 @@ def cms_model(machine: Machine, rng: np.random.Generator, virtual_sensor: str = 
         sensors[i, columns] = _sensor_row(casing, c.sensors[name], name)
     if virtual_sensor != "impulse_response":
         return CmsModel(model, sensors)
+    if c.damping_ratio == 0 or c.pads.damping_ratio == 0:
+        raise ValueError("cms.casing.damping_ratio: the impulse response needs every mode damped (> 0), "
+                         "pads.damping_ratio too")
     impulse = _impulse_model(machine)
     # the full casing perturbed alike: all frequencies scaled (its flexibility by the inverse
     # square), each mode's moved by its own random factor
@@ -304,8 +313,11 @@ def _imported_impulse(path: str, digest: str, hubs: tuple, sensors: tuple, f_max
     model = matrices_io.read_model(path)
 
     def build():
-        inputs = np.concatenate([model.dofs.find(h, "xy") for h in hubs])
-        outputs = np.array([model.dofs.find(node, (d,))[0] for _, node, d in sensors], dtype=np.int64)
+        try:
+            inputs = np.concatenate([model.dofs.find(h, "xy") for h in hubs])
+            outputs = np.array([model.dofs.find(node, (d,))[0] for _, node, d in sensors], dtype=np.int64)
+        except KeyError as e:
+            raise ValueError(f"cms.casing.sensors: {e.args[0]} in {path}") from None
         mm = modal_model(model, inputs, outputs, f_max)
         return dataclasses.replace(mm, output_names=tuple(name for name, _, _ in sensors))
 

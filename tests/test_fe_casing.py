@@ -102,17 +102,8 @@ def test_casing_superelement_matches_the_full_model():
     assert np.diag(mac(V[:, band], red.T @ Q[:, band])).min() > 0.95
 
 
-def test_superelement_is_cached_once_for_concurrent_workers(tmp_path, monkeypatch):
-    from datagen.fe import casing
-
-    builds = []
-    real = casing.casing_model
-
-    def counting(*args, **kwargs):
-        builds.append(1)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(casing, "casing_model", counting)
+def test_superelement_is_cached_once_for_concurrent_workers(tmp_path, casing_builds):
+    builds = casing_builds
     g = CasingGeometry()
     out = [None] * 3
 

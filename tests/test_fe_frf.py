@@ -222,19 +222,11 @@ COARSE = 0.04
 SENSORS = {"top": ((0.15, 0.25, 0.1), "y"), "side": ((0.30, 0.14, 0.02), "x")}
 
 
-def test_casing_modal_model_against_eigsh_and_its_cache(tmp_path, monkeypatch):
-    from datagen.fe import casing
-
+def test_casing_modal_model_against_eigsh_and_its_cache(tmp_path, casing_builds):
     g = CasingGeometry()
     model = casing_model(g, COARSE, order=1)
-    builds = []
-    real = casing.casing_model
-
-    def counting(*args, **kwargs):
-        builds.append(1)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(casing, "casing_model", counting)
+    builds = casing_builds
+    builds.clear()
     mm = casing_modal_model(g, SENSORS, element_size=COARSE, order=1, f_max=6e3, directory=tmp_path)
     assert mm.input_names == tuple(f"{name}.{c}" for name in hub_boundary(g) for c in "xy")
     assert mm.input_names[:2] == ("input_de.pedestal.x", "input_de.pedestal.y") and mm.output_names == ("top", "side")

@@ -123,10 +123,10 @@ def start_and_interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
         assert proc.poll() is None, f"the build ended before it could be interrupted: {proc.communicate()}"
         # a Ctrl-C that reaches the main process inside joblib's result retrieval can be lost under
         # heavy load (joblib/loky#477, joblib#181): press it again, as a user would
-        for _ in range(20):
+        for _ in range(40):
             os.killpg(proc.pid, sig)
             try:
-                stdout, stderr = proc.communicate(timeout=3)
+                stdout, stderr = proc.communicate(timeout=0.5)
                 break
             except subprocess.TimeoutExpired:
                 continue

@@ -1,6 +1,6 @@
-"""An independent reference for the simulator: the full nonlinear lumped model in physical
-coordinates, integrated by scipy's ``solve_ivp`` (used by tests/test_integrator.py and by
-benchmarks/bench_simulator.py)."""
+"""An independent reference for the simulator: the full nonlinear model in physical coordinates
+(lumped, or with superelements and a full mass matrix), integrated by scipy's ``solve_ivp`` (used
+by tests/test_integrator.py, tests/test_cms.py and benchmarks/bench_simulator.py)."""
 from __future__ import annotations
 
 import numpy as np
@@ -59,11 +59,14 @@ class Reference:
             mirror[2 * i] = sense.get(b.shaft, 1.0)
         self.G = mirror[:, None] * model.G
         self.M, self.K, self.C, self.F = model.M, model.K, model.C, op.static_load
-        A = np.vstack([self.K, self.G])
-        rhs = np.concatenate([self.F + self.G.T @ fm.f_s, fm.xi_s])
+        w = np.abs(self.K).max()  # the constraint rows scaled like the stiffness rows: both solved as tightly
+        A = np.vstack([self.K, w * self.G])
+        rhs = np.concatenate([self.F + self.G.T @ fm.f_s, w * fm.xi_s])
         self.q_s = np.linalg.lstsq(A, rhs, rcond=None)[0]
-        self.static_residual = np.linalg.norm(A @ self.q_s - rhs) / np.linalg.norm(rhs)
-        self.sensor_dofs = [model.index(f"{s.node}.{s.direction}") for s in machine.sensors.values()]
+        self.static_residual = max(np.linalg.norm(self.K @ self.q_s - rhs[:len(self.K)]) / np.linalg.norm(rhs[:len(self.K)]),
+                                   np.linalg.norm(self.G @ self.q_s - fm.xi_s) / np.linalg.norm(fm.xi_s))
+        self.sensor_rows = d["sensor_rows"]
+        self.M_inv = np.diag(1.0 / self.M) if self.M.ndim == 1 else np.linalg.inv(self.M)
         self.omega = TWO_PI * machine.operating.speed_hz
         t = d["t_internal"]
         self.t0 = t[0] - (t[1] - t[0])  # the integration starts one step before the first sample
@@ -113,7 +116,7 @@ class Reference:
 
     def accel(self, t, q, qd):
         th = self.omega * (t - self.t0)
-        return (self.F - self.C @ qd - self.K @ q + self.G.T @ self.forces(q, qd, th)) / self.M
+        return self.M_inv @ (self.F - self.C @ qd - self.K @ q + self.G.T @ self.forces(q, qd, th))
 
     def solve(self, t_eval, max_step=np.inf, rtol=1e-9, atol_scale=1.0):
         """Sensor accelerations and nonlinear forces at ``t_eval``; ``atol_scale`` scales the absolute
@@ -126,4 +129,4 @@ class Reference:
         assert sol.success, sol.message
         acc = np.array([self.accel(t, y[:n], y[n:]) for t, y in zip(sol.t, sol.y.T)])
         frc = np.array([self.forces(y[:n], y[n:], self.omega * (t - self.t0)) for t, y in zip(sol.t, sol.y.T)])
-        return acc[:, self.sensor_dofs], frc
+        return acc @ self.sensor_rows.T, frc

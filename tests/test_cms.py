@@ -375,3 +375,29 @@ def test_an_imported_casing_needs_no_geometry_and_its_path_is_relative_to_the_ma
     assert mine.cms.casing.matrices == str(tmp_path / "fe" / "casing.npz") and not mine.cms.casing.bores
     rec = simulate(mine, default_scenario(mine, "bearing_outer_race"), 0.02, 0, CMS)
     assert rec.params["derived"]["n_dof"] == 24 + 60 + 16 + 8 and np.isfinite(rec.accel["casing_x"]).all()
+
+
+def test_cms_against_a_reference_solver(machine):
+    """The compiled loop on the assembled cms model (full mass matrix, 108 coordinates) against
+    scipy's DOP853 on the same nonlinear equations in physical coordinates (tests/reference_model.py),
+    5 ms of an outer-race spall after the 5.3 ms lead-in: relative rms error of both recovered
+    sensors within 1 % (4.3e-3 and 4.2e-3 measured), of the fluctuating bearing and mesh forces
+    within 1.5 % (5.5e-3), as the lumped model's."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from reference_model import Reference, rel_rms
+
+    sc = default_scenario(machine, "bearing_outer_race")
+    rec = simulate(machine, sc, 0.005, 1, Settings(fidelity="cms", record_forces=True, settle_s=0.0))
+    d = rec.diagnostics
+    ref = Reference(machine, rec)
+    assert ref.static_residual < 1e-9
+    t = d["t_internal"]
+    acc, frc = ref.solve(t, max_step=t[1] - t[0])
+    err = rel_rms(d["accel_internal"], acc)
+    assert np.all(err < 1e-2), err
+    static = -d["force_model"].f_s
+    ferr = rel_rms(d["forces"] - static, -frc - static)
+    assert np.all(ferr < 1.5e-2), ferr

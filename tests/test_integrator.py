@@ -406,6 +406,6 @@ def test_reference_radau_bearing_rig():
     sol = solve_ivp(lambda tt, y: np.concatenate([y[n:], ref.accel(tt, y[:n], y[n:])]), (ref.t0, t[-1]), y0,
                     method="Radau", t_eval=t, rtol=1e-8, atol=atol, max_step=4 * (t[1] - t[0]))
     assert sol.success, sol.message
-    acc = np.array([ref.accel(tt, y[:n], y[n:]) for tt, y in zip(sol.t, sol.y.T)])[:, ref.sensor_dofs]
+    acc = np.array([ref.accel(tt, y[:n], y[n:]) for tt, y in zip(sol.t, sol.y.T)]) @ ref.sensor_rows.T
     err = rel_rms(d["accel_internal"], acc)
     assert np.all(err < 1e-2), err

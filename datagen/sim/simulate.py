@@ -179,6 +179,7 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
         diagnostics["accel_internal"] = internal
         diagnostics["t_internal"] = t0 + h * np.arange(1, n_total + 1)
         diagnostics["force_model"] = fm_initial  # before the kernel advanced its slip state
+        diagnostics["sensor_rows"] = sensors  # acceleration of each sensor = rows @ q''
     return Recording(fs_out, accel, tacho, labels(machine, scenario), _params(machine, scenario, op, tables, hertz,
                      settings, duration_s), _seed_value(seed), diagnostics)
 

@@ -46,7 +46,7 @@ from scipy.linalg import eigh
 from ..fe import matrices_io
 from ..fe.beam import Disk, Segment, shaft_line
 from ..fe.cache import cached
-from ..fe.frf import modal_model, read_modal_model, write_modal_model
+from ..fe.frf import ModalModel, modal_model, read_modal_model, write_modal_model
 from ..fe.model import COMPONENTS, FEModel, Superelement, restrict
 from ..fe.reduction import reduce
 from ..machines.schema import FECasing, Machine
@@ -59,7 +59,7 @@ _RIGID_ON_PADS = 6  # the casing's lowest modes: its rigid-body motion on the ru
 class CmsModel:
     model: LumpedModel
     sensors: np.ndarray  # (n_sensors, n) acceleration recovery rows over model.dofs (Approach A)
-    impulse: object = None  # datagen.fe.frf.ModalModel of the full casing (Approach B), else None
+    impulse: ModalModel | None = None  # the full casing's modes (Approach B), else None
     impulse_damping: np.ndarray | None = None  # (n_r,) damping ratio of each of its modes
 
 

@@ -270,6 +270,7 @@ splits: {{fractions: {{train: 0.5, test: 0.5}}}}
         runner.build(str(path), str(out), jobs=1, progress=False)
         shard = min((out / "data").glob("*.parquet"))
         schemas[fid] = pq.read_schema(shard).remove_metadata()
+        assert f"(`fidelity: {fid}`)" in (out / "README.md").read_text()  # the card names the model
     assert schemas["cms"].equals(schemas["lpm"])
     assert runner.verify(str(tmp_path / "cms"), n_resimulate=2) == []
     params = json.loads(storage.open_dataset(str(tmp_path / "cms")).row("tiny_cms-0000001")["params"])

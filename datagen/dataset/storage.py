@@ -607,6 +607,7 @@ def write_card(out, manifest: dict, label_names: list[str], schema: pa.Schema, c
         f"(version {manifest.get('version')}, seed {manifest.get('seed')}): one row per recording, "
         f"{total} recordings. `dataset.json` holds the full manifest, the schema, the label map, the class counts "
         "and the sha256 of every shard (`datagen verify` checks them and re-simulates random rows).",
+        *_model_sentence(manifest),
         "",
         "## Classes and splits",
         "",
@@ -638,6 +639,19 @@ def write_card(out, manifest: dict, label_names: list[str], schema: pa.Schema, c
     text = "---\n" + yaml.safe_dump(header, sort_keys=False, allow_unicode=True, width=1000) + "---\n\n" + "\n".join(body) + "\n"
     _write_bytes(fs, _join(root, "README.md"), text.encode())
     return text
+
+
+def _model_sentence(manifest: dict) -> list[str]:
+    """The card's line on the simulator model (none for imported recordings)."""
+    fidelity = manifest.get("fidelity")
+    machine = (manifest.get("machine") or {}).get("preset")
+    if fidelity == "lpm":
+        return ["", f"Simulator: the lumped-parameter model (`fidelity: lpm`) of the machine `{machine}`."]
+    if fidelity == "cms":
+        return ["", f"Simulator: the machine `{machine}` with its casing and shafts as Craig-Bampton reduced "
+                f"finite-element superelements (`fidelity: cms`), accelerometers by "
+                f"`{manifest.get('virtual_sensor', 'recovery')}`."]
+    return []
 
 
 def write_metadata(out, manifest: dict, label_names: list[str], schema: pa.Schema | None = None, *,

@@ -16,8 +16,10 @@ from datagen.machines.load import MachineError, load_machine
 from datagen.sim import bearing as brg
 from datagen.sim.cms import (
     casing_geometry,
+    casing_ratios,
     casing_superelement,
     cms_model,
+    modal_damping,
     perturb,
     shaft_beam,
     shaft_superelement,
@@ -332,6 +334,17 @@ def test_imported_casing_matrices_give_the_built_casings_signals(machine, tmp_pa
     c, d = (simulate(m, sc, 0.05, 1, CMS) for m in (built, reduced))
     y = "casing_above_output_de"
     assert np.allclose(d.accel[y], c.accel[y], rtol=1e-6, atol=1e-9 * np.abs(c.accel[y]).max())
+    # a damping matrix that comes with the matrices is used: the modal damping as C gives the same
+    # signals, twice that damping different ones
+    se = casing_superelement(built)
+    C = modal_damping(se.M, se.K, casing_ratios(built.cms.casing))
+    for scale, same in ((1.0, True), (2.0, False)):
+        write_superelement(tmp_path / f"cb{scale}", dataclasses.replace(se, C=scale * C, basis=None, full=None))
+        damped = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / f"cb{scale}"), **{
+            f"cms.casing.sensors.{name}.{key}": node if key == "node" else None
+            for name, node in hubs.items() for key in ("node", "x", "y", "z")}})
+        e = simulate(damped, sc, 0.05, 1, CMS)
+        assert np.allclose(e.accel[y], c.accel[y], rtol=1e-6, atol=1e-9 * np.abs(c.accel[y]).max()) == same
     with pytest.raises(ValueError, match="impulse_response needs the full casing model"):
         simulate(reduced, sc, 0.01, 1, Settings(fidelity="cms", virtual_sensor="impulse_response"))
     with pytest.raises(MachineError, match="cms.casing.matrices: no such file"):

@@ -210,7 +210,7 @@ class FECasing:
     element_size: float = 0.0125  # m, largest element edge
     element_order: int = 2  # 2: 20-node hexahedra, 1: trilinear
     n_modes: int = 140  # fixed-interface modes kept
-    damping_ratio: float = 0.02  # of every elastic mode of the casing on its pads
+    damping_ratio: float = 0.02  # of every elastic mode of the casing on its pads (imported C, if any, instead)
     frequency_scale: float = 1.0  # all casing frequencies scaled (stiffness by its square)
     frequency_spread: float = 0.0  # rms of a random relative change of each fixed-interface frequency
     boundary_stiffness_scale: float = 1.0  # the Guyan (hub) stiffness block scaled

@@ -246,7 +246,9 @@ def cms_model(machine: Machine, rng: np.random.Generator, virtual_sensor: str = 
     c = machine.cms.casing
     casing = perturb(casing_superelement(machine), c, rng)
     bld = Builder()
-    bld.block(casing.dofs, casing.M, casing.K, modal_damping(casing.M, casing.K, casing_ratios(c)))
+    # imported matrices may bring their own damping; otherwise modal damping, exact per mode
+    damping = casing.C if casing.C is not None else modal_damping(casing.M, casing.K, casing_ratios(c))
+    bld.block(casing.dofs, casing.M, casing.K, damping)
     for shaft in dict.fromkeys(b.shaft for b in machine.bearings.values()):
         se = shaft_superelement(machine, shaft)
         bld.block(se.dofs, se.M, se.K, modal_damping(se.M, se.K, machine.cms.shafts.damping_ratio))

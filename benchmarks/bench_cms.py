@@ -45,6 +45,7 @@ def main():
     ap.add_argument("--skip-impulse-response", action="store_true")
     args = ap.parse_args()
     m = load_machine("unsw_spur_gearbox")
+    lpm = speed(m, Settings(), args.duration)  # first, in a process that holds nothing else yet
 
     t = time.perf_counter()
     se = casing_superelement(m)
@@ -56,7 +57,7 @@ def main():
           f"fixed-interface modes {se.frequencies[0]:.0f}-{se.frequencies[-1]:.0f} Hz) read in {t_read:.2f} s, "
           f"model assembled in {t_assemble:.2f} s (then kept in memory by each worker)")
 
-    rows = {"lpm": speed(m, Settings(), args.duration), "cms": speed(m, Settings(fidelity="cms"), args.duration)}
+    rows = {"lpm": lpm, "cms": speed(m, Settings(fidelity="cms"), args.duration)}
     for name, r in rows.items():
         print(f"{name}: {r['dofs']} coordinates, {r['modes']} modes; {r['us']:.3f} us/step, {r['flop']} flop/step; "
               f"loop {r['loop_rt']:.1f}x real time, end to end {r['rt']:.1f}x real time on one core "

@@ -130,3 +130,13 @@ class Reference:
         acc = np.array([self.accel(t, y[:n], y[n:]) for t, y in zip(sol.t, sol.y.T)])
         frc = np.array([self.forces(y[:n], y[n:], self.omega * (t - self.t0)) for t, y in zip(sol.t, sol.y.T)])
         return acc @ self.sensor_rows.T, frc
+
+    def errors(self, rec):
+        """Relative rms errors of ``rec``'s internal sensor accelerations and of its nonlinear forces'
+        fluctuation about the statics against this reference (steps no longer than the loop's), and
+        the reference forces."""
+        d = rec.diagnostics
+        t = d["t_internal"]
+        acc, frc = self.solve(t, max_step=t[1] - t[0])
+        static = -d["force_model"].f_s
+        return rel_rms(d["accel_internal"], acc), rel_rms(d["forces"] - static, -frc - static), frc

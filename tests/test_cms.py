@@ -401,17 +401,12 @@ def test_cms_against_a_reference_solver(machine):
     from pathlib import Path
 
     sys.path.insert(0, str(Path(__file__).parent))
-    from reference_model import Reference, rel_rms
+    from reference_model import Reference
 
     sc = default_scenario(machine, "bearing_outer_race")
     rec = simulate(machine, sc, 0.005, 1, Settings(fidelity="cms", record_forces=True, settle_s=0.0))
-    d = rec.diagnostics
     ref = Reference(machine, rec)
     assert ref.static_residual < 1e-9
-    t = d["t_internal"]
-    acc, frc = ref.solve(t, max_step=t[1] - t[0])
-    err = rel_rms(d["accel_internal"], acc)
+    err, ferr, _ = ref.errors(rec)
     assert np.all(err < 1e-2), err
-    static = -d["force_model"].f_s
-    ferr = rel_rms(d["forces"] - static, -frc - static)
     assert np.all(ferr < 1.5e-2), ferr

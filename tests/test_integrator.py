@@ -187,13 +187,9 @@ def test_reference_gearbox_healthy():
     d = rec.diagnostics
     ref = Reference(machine, rec)
     assert ref.static_residual < 1e-10
-    t = d["t_internal"]
-    acc, frc = ref.solve(t, max_step=t[1] - t[0])
-    err = rel_rms(d["accel_internal"], acc)
+    err, ferr, frc = ref.errors(rec)
     assert np.all(err < 1e-2), err  # 3.9e-3 and 7.8e-4 measured
-    static = -d["force_model"].f_s
-    ferr = rel_rms(d["forces"] - static, -frc - static)  # fluctuating part: <= 5.2e-3 measured
-    assert np.all(ferr < 1.5e-2), ferr
+    assert np.all(ferr < 1.5e-2), ferr  # fluctuating part: <= 5.2e-3 measured
     # static mesh force: the load torque over the driven base radius; each bearing half of it
     wheel = machine.gears[machine.meshes[0].driven]
     r_b = wheel.module * wheel.n_teeth / 2 * np.cos(wheel.pressure_angle)

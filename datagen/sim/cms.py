@@ -187,6 +187,17 @@ def shaft_beam(machine: Machine, shaft: str) -> FEModel:
     gears as rigid disks (mass, and diametral inertia ``m (3 (r_p^2 + r_i^2) + w^2) / 12`` of a disc of
     the pitch radius) on nodes ``<gear>.centre``, inner rings as point masses on the bearing seats
     ``<bearing>.shaft``."""
+    return _beam(*_shaft_parts(machine, shaft))
+
+
+def shaft_superelement(machine: Machine, shaft: str) -> Superelement:
+    """Craig-Bampton superelement of :func:`shaft_beam`: boundary ``x, y`` of the bearing seats and
+    gear nodes, ``machine.cms.shafts.n_modes`` fixed-interface modes; computed once per shaft design
+    (every recording of a dataset assembles it)."""
+    return _shaft_superelement(*_shaft_parts(machine, shaft), shaft, machine.cms.shafts.n_modes)
+
+
+def _shaft_parts(machine: Machine, shaft: str) -> tuple[Segment, tuple[Disk, ...], float]:
     s = machine.shafts[shaft]
     disks = []
     for g, gear in machine.gears.items():
@@ -197,16 +208,18 @@ def shaft_beam(machine: Machine, shaft: str) -> FEModel:
                               geo.mass * (3 * r2 + gear.face_width**2) / 12))
     disks += [Disk(f"{b}.shaft", brg.position, brg.inner_ring_mass, 0.0, 0.0)
               for b, brg in machine.bearings.items() if brg.shaft == shaft]
-    return restrict(shaft_line([Segment(s.length, s.diameter, s.material)], disks,
-                               max_element_length=machine.cms.shafts.element_length), ("x", "y", "rx", "ry"))
+    return Segment(s.length, s.diameter, s.material), tuple(disks), machine.cms.shafts.element_length
 
 
-def shaft_superelement(machine: Machine, shaft: str) -> Superelement:
-    """Craig-Bampton superelement of :func:`shaft_beam`: boundary ``x, y`` of the bearing seats and
-    gear nodes, ``machine.cms.shafts.n_modes`` fixed-interface modes."""
-    beam = shaft_beam(machine, shaft)
-    seats = [name for name in beam.dofs.names if name.endswith((".centre", ".shaft"))]
-    return reduce(beam, {name: "xy" for name in seats}, shaft, n_modes=machine.cms.shafts.n_modes)
+def _beam(segment: Segment, disks: tuple[Disk, ...], element_length: float) -> FEModel:
+    return restrict(shaft_line([segment], disks, max_element_length=element_length), ("x", "y", "rx", "ry"))
+
+
+@functools.lru_cache(maxsize=16)
+def _shaft_superelement(segment: Segment, disks: tuple[Disk, ...], element_length: float, name: str,
+                        n_modes: int) -> Superelement:
+    beam = _beam(segment, disks, element_length)
+    return reduce(beam, {d.name: "xy" for d in disks}, name, n_modes=n_modes)
 
 
 def perturb(se: Superelement, casing: FECasing, rng: np.random.Generator) -> Superelement:

@@ -125,7 +125,7 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     block_out = np.empty((_BLOCK, system.S.shape[0]))
     internal = np.empty((n_total, n_s)) if settings.record_forces else None
     fir = antialias_filter(settings.oversampling, settings.passband, settings.antialias_attenuation_db)
-    decimator = Decimator(fir, settings.oversampling, n_settle - 1, n_out, n_s)
+    decimator = Decimator(fir, settings.oversampling, n_settle - 1, n_out, n_s) if impulse is None else None
     record = np.zeros((n_total if settings.record_forces else 0, n_g))
     if impulse is not None:  # Approach B: the bearing forces on the casing hubs, decimated with some history
         names = list(machine.bearings)

@@ -14,7 +14,8 @@ order; whole degradation runs for a progression) and writes into ``out_dir``:
 * ``bearing_indicators.png``: the squared-envelope amplitudes at BPFO, BPFI and 2 BSF and the
   kurtogram maximum per class;
 * ``index.md``: the figures and tables of the numbers behind them (band PSD rises in dB, medians of
-  the indicators per class or step).
+  the indicators per class or step, and the realism statistics of each class, as ``datagen realism``
+  compares them with measured data: :mod:`datagen.diagnostics.realism`).
 
 Indicators come from the dataset's columns when it was built with ``indicators: true``, else they
 are computed from the stored signals (:func:`datagen.diagnostics.indicators.recording_indicators`).
@@ -39,6 +40,7 @@ from .diagnostics.indicators import (
     recording_indicators,
     run_indicators,
 )
+from .diagnostics.realism import class_keys, class_summary, fault_lines, machine_geometry, recording_statistics
 from .machines.load import machine_from_dict
 from .plot import marker_frequencies
 
@@ -77,6 +79,8 @@ def write_report(dataset, out_dir=None, max_per_class: int = 20) -> Path:
              f"per class) of {ds.num_rows()}; sensor `{sensor}`, {frame['fs_hz'].iloc[0]:g} Hz, "
              f"{len(signals[frame['sample_id'].iloc[0]][0]) / frame['fs_hz'].iloc[0]:g} s each.", ""]
     lines += _psd_section(frame, signals, reference, out)
+    geometry = machine_geometry(machine_from_dict(machine_params), sensor) if machine_params else None
+    lines += _statistics_section(frame, signals, geometry)
     if info.n_balls:
         lines += _envelope_section(frame, signals, machine_params, sensor, out)
     if info.n_teeth:
@@ -163,6 +167,32 @@ def _psd_section(frame, signals, reference, out):
             cells += [10 * np.log10(psd[c][band].mean() / psd[reference][band].mean()),
                       np.median(db[c][band] - db[reference][band])]
         lines.append(f"| {names[c]} | " + " | ".join(f"{r:+.1f}" for r in cells) + " |")
+    return lines + [""]
+
+
+def _statistics(frame, signals, geometry):
+    """Realism statistics of each recording of ``frame`` (a row per recording, with ``label_name``), the
+    envelope lines at each row's ``speed_hz`` when the bearing ``geometry`` is known."""
+    rows = [recording_statistics(signals[r.sample_id][0], r.fs_hz,
+                                 fault_lines(geometry, r.speed_hz) if geometry else None) for r in frame.itertuples()]
+    return pd.DataFrame(rows, index=frame.index).assign(label_name=frame["label_name"])
+
+
+def healthy_class(frame):
+    """The ``label_name`` of the first class of ``frame`` that is healthy (:func:`class_keys`), or None."""
+    return next((n for n, t in zip(frame["label_name"], frame["fault_type"]) if "healthy" in class_keys(n, t)), None)
+
+
+def _statistics_section(frame, signals, geometry):
+    summary = class_summary(_statistics(frame, signals, geometry), healthy_class(frame))
+    lines = ["## Signal statistics", "",
+             "Min / median / max over the recordings read of each class (`datagen realism` compares them with "
+             "measured recordings): band shares of the Welch power below min(20 kHz, fs/2), spectral flatness, "
+             "squared-envelope line prominence (peak within 2 % over the median of 0.5-1.5 times the frequency, "
+             "2 kHz to min(20 kHz, 0.45 fs) band), RMS over the healthy class's median RMS.", "",
+             "| class | statistic | min | median | max |", "|---|---|---:|---:|---:|"]
+    for (name, stat), row in summary.iterrows():
+        lines.append(f"| {name} | {stat} | {row['min']:.4g} | {row['median']:.4g} | {row['max']:.4g} |")
     return lines + [""]
 
 

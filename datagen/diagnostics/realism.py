@@ -22,8 +22,8 @@ from ..sim.scenario import FAULT_TYPES
 from .bearing import bearing_frequencies, envelope_spectrum
 from .stats import crest_factor, kurtosis, rms
 
-__all__ = ["BANDS_HZ", "LINES", "Line", "BearingGeometry", "band_shares", "spectral_flatness", "envelope_band",
-           "line_prominence", "fault_lines", "recording_statistics", "class_keys", "class_pairs", "class_summary",
+__all__ = ["BANDS_HZ", "LINES", "Line", "BearingGeometry", "welch_psd", "band_shares", "spectral_flatness", "envelope_band",
+           "line_prominence", "machine_geometry", "fault_lines", "recording_statistics", "class_keys", "class_pairs", "class_summary",
            "compare"]
 
 BANDS_HZ = ((0.0, 1e3), (1e3, 5e3), (5e3, 10e3), (10e3, 20e3))
@@ -64,7 +64,36 @@ class BearingGeometry(NamedTuple):
     """Speed of the bearing's shaft over the ``speed_hz`` of the recordings."""
 
 
-def _psd(x, fs):
+def welch_psd(x, fs):
+    r"""Welch PSD of the realism statistics: Hann segments of 4096 samples (the record if shorter), half overlap.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal, 1-D.
+    fs : float
+        Sampling rate, Hz.
+
+    Returns
+    -------
+    freqs : ndarray
+        Frequencies, Hz.
+    psd : ndarray
+        One-sided PSD, unit of `x` squared per Hz.
+
+    Notes
+    -----
+    ``scipy.signal.welch`` with its defaults (mean removed per segment) and ``nperseg`` =
+    :math:`\min(4096, N)`: at 48 kHz a resolution of 11.7 Hz, enough to place the power in kHz
+    bands, with many averages for a stable flatness.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f, p = welch_psd(np.random.default_rng(0).normal(size=48000), 48000.0)
+    >>> f.size, round(float(np.mean(p) * 24000.0), 1)  # the variance, 1
+    (2049, 1.0)
+    """
     return welch(x, fs, nperseg=min(SEGMENT, len(x)))
 
 
@@ -111,7 +140,7 @@ def band_shares(x, fs, bands=BANDS_HZ):
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size < 16:
         raise ValueError("x must be a 1-D signal of at least 16 samples")
-    f, p = _psd(x, fs)
+    f, p = welch_psd(x, fs)
     top = _top(fs)
     total = p[f <= top].sum()
     if not total > 0:
@@ -160,7 +189,7 @@ def spectral_flatness(x, fs, band=None):
     if x.ndim != 1 or x.size < 16:
         raise ValueError("x must be a 1-D signal of at least 16 samples")
     lo, hi = band if band is not None else (0.0, _top(fs))
-    f, p = _psd(x, fs)
+    f, p = welch_psd(x, fs)
     p = p[(f > lo) & (f <= hi)]
     if p.size < 2:
         raise ValueError(f"fewer than two Welch bins in the band {lo:g}-{hi:g} Hz")
@@ -248,6 +277,39 @@ def line_prominence(freqs, spectrum, f0, rel_tol=LINE_TOLERANCE):
     if not floor > 0:
         raise ValueError(f"the floor around {f0:g} Hz is zero: the prominence is undefined")
     return Line(float(freqs[k]), float(spectrum[k]), floor, float(spectrum[k]) / floor)
+
+
+def machine_geometry(machine, sensor=None):
+    """The bearing under a sensor of a machine, else its first bearing (None without bearings).
+
+    Parameters
+    ----------
+    machine : datagen.machines.schema.Machine
+        E.g. ``machine_from_dict(json.loads(row["params"])["machine"])`` for a simulated recording.
+    sensor : str or None, optional
+        Sensor name; default the machine's first sensor. Its bearing is the one named by the prefix
+        of its node (``output_de.resonator`` -> ``output_de``).
+
+    Returns
+    -------
+    BearingGeometry or None
+        With ``shaft_ratio`` the speed of the bearing's shaft over the motor shaft's (``speed_hz``).
+
+    Examples
+    --------
+    >>> from datagen.machines.load import load_machine
+    >>> machine_geometry(load_machine("bearing_rig")).n_balls
+    9
+    """
+    from ..sim.lpm import line_ratios
+
+    sensor = sensor if sensor is not None else next(iter(machine.sensors), None)
+    node = machine.sensors[sensor].node.split(".")[0] if sensor in machine.sensors else ""
+    bearing = machine.bearings.get(node) or next(iter(machine.bearings.values()), None)
+    if bearing is None:
+        return None
+    return BearingGeometry(bearing.n_balls, bearing.ball_diameter, bearing.pitch_diameter,
+                           float(np.degrees(bearing.contact_angle)), line_ratios(machine)[bearing.shaft])
 
 
 def fault_lines(geometry, speed_hz):
@@ -400,8 +462,10 @@ def class_summary(stats, healthy=None):
             raise ValueError(f"no recording of the healthy class {healthy!r}")
         stats[RMS_RATIO] = stats["rms"] / stats.loc[stats["label_name"] == healthy, "rms"].median()
     long = stats.melt(id_vars="label_name", var_name="statistic").astype({"value": float})
-    out = long.groupby(["label_name", "statistic"], sort=False)["value"].agg(["min", "median", "max"])
-    return out
+    out = long.groupby(["label_name", "statistic"])["value"].agg(["min", "median", "max"])
+    order = pd.MultiIndex.from_product([stats["label_name"].unique(), stats.columns.drop("label_name")],
+                                       names=["label_name", "statistic"])
+    return out.reindex(order)
 
 
 def compare(simulated, measured, pairs):

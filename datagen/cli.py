@@ -149,6 +149,31 @@ def build_parser() -> argparse.ArgumentParser:
                         help="recordings read per class (default: %(default)s)")
     report.set_defaults(command=_report)
 
+    real = commands.add_parser(
+        "realism", help="compare the statistics of a simulated dataset with measured recordings, class by class",
+        description="Read up to --max-per-class recordings of each class of both datasets, pair the classes (same "
+        "label_name, or the same fault type: healthy/normal, bearing_inner_race/inner_race, bearing_outer_race/"
+        "outer_race, bearing_ball/ball) and print, per pair and statistic (RMS, crest factor, kurtosis, band-power "
+        "shares, spectral flatness, envelope-line prominence at BPFO, BPFI and 2xBSF, RMS over the healthy class's), "
+        "the simulated and measured min / median / max and whether the simulated median lies in the measured range. "
+        "The bearing comes from the simulated dataset's machine; the geometry options give the measured one "
+        "(default: its own machine, else the simulated one), and the simulated one too if it has no machine.",
+        epilog="exit codes: 0 compared, 2 bad input (not a dataset, no class in common, no bearing geometry); "
+        "nothing is written then.\n\nexample:\n  datagen realism datasets/quickstart datasets/measured --balls 9 "
+        "--ball-diameter 7.94 --pitch-diameter 39.04 --out realism",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    real.add_argument("simulated", metavar="SIMULATED", help="simulated dataset folder or URL")
+    real.add_argument("measured", metavar="MEASURED", help="measured dataset folder or URL (e.g. from datagen import)")
+    real.add_argument("--out", type=Path, metavar="DIR", help="also write DIR/realism.md and DIR/realism.png")
+    real.add_argument("--max-per-class", type=_positive_int, default=20, metavar="N",
+                      help="recordings read per class of each dataset (default: %(default)s)")
+    real.add_argument("--balls", type=_positive_int, metavar="N", help="rolling elements of the measured bearing")
+    real.add_argument("--ball-diameter", type=_positive_float, metavar="MM", help="ball diameter, mm")
+    real.add_argument("--pitch-diameter", type=_positive_float, metavar="MM", help="pitch diameter, mm")
+    real.add_argument("--contact-angle", type=float, default=0.0, metavar="DEG",
+                      help="contact angle, degrees (default: %(default)s)")
+    real.set_defaults(command=_realism)
+
     imp = commands.add_parser(
         "import", help="convert measured recordings (CSV, .mat, WAV, .npy/.npz) into a dataset",
         description="Convert measured recordings, one file per recording, into the shard schema and layout of a "
@@ -243,6 +268,22 @@ def _report(args: argparse.Namespace) -> int:
     except FileNotFoundError as e:
         raise ValueError(str(e)) from None
     print(f"wrote {index} and its figures")
+    return 0
+
+
+def _realism(args: argparse.Namespace) -> int:
+    from .diagnostics.realism import BearingGeometry
+    from .realism import markdown, realism, write_realism
+
+    given = [args.balls, args.ball_diameter, args.pitch_diameter]
+    if any(v is not None for v in given) and None in given:
+        raise ValueError("give --balls, --ball-diameter and --pitch-diameter together")
+    geometry = (BearingGeometry(args.balls, args.ball_diameter * 1e-3, args.pitch_diameter * 1e-3, args.contact_angle)
+                if args.balls else None)
+    result = realism(args.simulated, args.measured, args.max_per_class, geometry)
+    print(markdown(result), end="")
+    if args.out:
+        write_realism(result, args.out)
     return 0
 
 

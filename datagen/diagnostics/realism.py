@@ -22,9 +22,9 @@ from ..sim.scenario import FAULT_TYPES
 from .bearing import bearing_frequencies, envelope_spectrum
 from .stats import crest_factor, kurtosis, rms
 
-__all__ = ["BANDS_HZ", "LINES", "Line", "BearingGeometry", "welch_psd", "band_shares", "spectral_flatness", "envelope_band",
-           "line_prominence", "machine_geometry", "fault_lines", "recording_statistics", "class_keys", "class_pairs", "class_summary",
-           "compare"]
+__all__ = ["BANDS_HZ", "LINES", "Line", "BearingGeometry", "welch_psd", "band_shares", "spectral_flatness",
+           "envelope_band", "line_prominence", "machine_geometry", "fault_lines", "recording_statistics", "class_keys",
+           "class_pairs", "class_summary", "compare"]
 
 BANDS_HZ = ((0.0, 1e3), (1e3, 5e3), (5e3, 10e3), (10e3, 20e3))
 TOP_HZ = 20e3  # upper limit of the analysed band (and of the demodulation band)
@@ -223,7 +223,8 @@ def envelope_band(fs):
     """
     hi = min(TOP_HZ, ENVELOPE_HIGH_FRACTION * fs)
     if not hi > ENVELOPE_LOW_HZ:
-        raise ValueError(f"fs = {fs:g} Hz: the envelope band needs fs > {ENVELOPE_LOW_HZ / ENVELOPE_HIGH_FRACTION:g} Hz")
+        limit = ENVELOPE_LOW_HZ / ENVELOPE_HIGH_FRACTION
+        raise ValueError(f"fs = {fs:g} Hz: the envelope band needs fs > {limit:g} Hz")
     return ENVELOPE_LOW_HZ, float(hi)
 
 
@@ -254,7 +255,7 @@ def line_prominence(freqs, spectrum, f0, rel_tol=LINE_TOLERANCE):
     with :math:`\epsilon` = `rel_tol` (the peak window is at least half a bin, as in
     :func:`~datagen.diagnostics.bearing.band_amplitude`).
     The ratio does not depend on the signal's level, so a simulated and a measured line compare;
-    the floor window stops short of the second harmonic. Noise alone gives a few units.
+    the floor window stops short of the second harmonic. Noise alone gives 1 to 3.
 
     Examples
     --------
@@ -379,7 +380,8 @@ def recording_statistics(x, fs, lines=None):
     """
     x = np.asarray(x, dtype=float)
     out = {"rms": float(rms(x)), "crest_factor": float(crest_factor(x)), "kurtosis": float(kurtosis(x))}
-    out |= {f"band_{lo / 1e3:g}-{hi / 1e3:g}kHz": share for (lo, hi), share in zip(BANDS_HZ, band_shares(x, fs).tolist())}
+    shares = band_shares(x, fs).tolist()
+    out |= {f"band_{lo / 1e3:g}-{hi / 1e3:g}kHz": share for (lo, hi), share in zip(BANDS_HZ, shares)}
     out["flatness"] = spectral_flatness(x, fs)
     if lines:
         freqs, ses = envelope_spectrum(x, fs, envelope_band(fs))
@@ -416,7 +418,8 @@ def class_pairs(simulated, measured):
 
     Examples
     --------
-    >>> class_pairs({"healthy": "healthy", "or_2mm": "bearing_outer_race"}, {"normal": "unknown", "outer_race": "unknown"})
+    >>> class_pairs({"healthy": "healthy", "or_2mm": "bearing_outer_race"},
+    ...             {"normal": "unknown", "outer_race": "unknown"})
     [('healthy', 'normal'), ('or_2mm', 'outer_race')]
     """
     return [(s, m) for s, s_type in simulated.items() for m, m_type in measured.items()

@@ -45,8 +45,7 @@ def make_row(spec: SampleSpec, sensors: tuple[str, ...] | None = None, indicator
     ``indicators``, the row also holds the condition indicators of the primary sensor (float64
     columns, see :func:`indicator_columns`), computed on the float32 signals as stored."""
     machine = machine_for(spec)
-    scenario = dataclasses.replace(spec.scenario, snr_db=spec.noise.snr_db)
-    rec = simulate(machine, scenario, spec.duration_s, np.random.SeedSequence([spec.seed, spec.index]),
+    rec = simulate(machine, spec.scenario, spec.duration_s, np.random.SeedSequence([spec.seed, spec.index]),
                    Settings(fidelity=spec.fidelity, virtual_sensor=spec.virtual_sensor))
     rng = np.random.default_rng([spec.seed, spec.index, 2])
     names = list(sensors) if sensors else list(rec.accel)

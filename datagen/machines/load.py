@@ -22,6 +22,7 @@ from typing import NamedTuple
 import yaml
 
 from .schema import (
+    Background,
     Bearing,
     CasingBore,
     CasingMode,
@@ -33,13 +34,16 @@ from .schema import (
     GearMesh,
     Machine,
     Material,
+    Motor,
     Operating,
     Pedestal,
     Rotor,
     Sensor,
     Shaft,
+    Surface,
     Torsion,
     TorsionalLink,
+    TransferPath,
 )
 
 PRESET_DIR = Path(__file__).parent
@@ -50,6 +54,8 @@ UNITS_BY_DIMENSION: dict[str, dict[str, float]] = {
     "length": {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "in": 0.0254},
     "mass": {"kg": 1.0, "g": 1e-3},
     "force": {"N": 1.0, "kN": 1e3},
+    "force density": {"N/sqrt(Hz)": 1.0},
+    "mass times length": {"kg*m": 1.0, "g*mm": 1e-6},
     "stiffness": {"N/m": 1.0, "N/mm": 1e3, "N/um": 1e6},
     "Hertz constant": {"N/m^1.5": 1.0},
     "pressure": {"Pa": 1.0, "MPa": 1e6, "GPa": 1e9},
@@ -104,7 +110,38 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "poisson": ("dimensionless", _between(0.0, 0.5, "[0, 0.5)")),
         "density": ("density", POSITIVE),
     },
-    Shaft: {"length": ("length", POSITIVE), "diameter": ("length", POSITIVE)},
+    Shaft: {"length": ("length", POSITIVE), "diameter": ("length", POSITIVE),
+            "rotor_mass": ("mass", NON_NEGATIVE), "rotor_position": ("length", NON_NEGATIVE),
+            "unbalance": ("mass times length", NON_NEGATIVE), "unbalance_position": ("length", NON_NEGATIVE),
+            "misalignment_force": ("force", NON_NEGATIVE), "misalignment_position": ("length", NON_NEGATIVE)},
+    Surface: {
+        "waviness": ("length", NON_NEGATIVE),
+        "waviness_orders": ("dimensionless", _at_least(2)),
+        "roughness": ("length", NON_NEGATIVE),
+        "correlation_length": ("length", POSITIVE),
+        "ball_size_spread": ("length", NON_NEGATIVE),
+    },
+    TransferPath: {
+        "n_modes": ("dimensionless", _at_least(0)),
+        "f_min": ("frequency", POSITIVE),
+        "f_max": ("frequency", POSITIVE),
+        "damping_ratio": ("dimensionless", _Rule(lambda v: 0 < v < 1, "must be in (0, 1)")),
+        "damping_spread": ("dimensionless", NON_NEGATIVE),
+        "participation_spread": ("dimensionless", NON_NEGATIVE),
+        "direct": ("dimensionless", _Rule(lambda v: 0 <= v <= 1, "must be in [0, 1]")),
+        "cross_coupling": ("dimensionless", _Rule(lambda v: 0 <= v <= 1, "must be in [0, 1]")),
+    },
+    Motor: {
+        "line_frequency": ("frequency", POSITIVE),
+        "rotor_bars": ("dimensionless", _at_least(1)),
+        "rated_torque": ("torque", POSITIVE),
+        "rated_speed_drop": ("dimensionless", _between(0.0, 0.5, "[0, 0.5)")),
+        "magnetic_pull": ("force", NON_NEGATIVE),
+        "bar_pass_force": ("force", NON_NEGATIVE),
+        "torque_ripple": ("dimensionless", _Rule(lambda v: 0 <= v <= 1, "must be in [0, 1]")),
+        "position": ("length", NON_NEGATIVE),
+    },
+    Background: {"force_density": ("force density", NON_NEGATIVE)},
     Gear: {
         "n_teeth": ("dimensionless", _at_least(6)),
         "module": ("length", POSITIVE),
@@ -116,6 +153,7 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "bore_diameter": ("length", NON_NEGATIVE),
         "mass": ("mass", POSITIVE),
         "inertia": ("inertia", POSITIVE),
+        "eccentricity": ("length", NON_NEGATIVE),
     },
     GearMesh: {
         "backlash": ("length", NON_NEGATIVE),
@@ -138,7 +176,7 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "pitch_diameter": ("length", POSITIVE),
         "contact_angle": ("angle", _between(0.0, math.pi / 2, "[0, 90) deg")),
         "n_rows": ("dimensionless", _at_least(1)),
-        "radial_clearance": ("length", NON_NEGATIVE),
+        "radial_clearance": ("length", None),
         "hertz_constant": ("Hertz constant", POSITIVE),
         "inner_groove_conformity": ("dimensionless", CONFORMITY),
         "outer_groove_conformity": ("dimensionless", CONFORMITY),
@@ -167,6 +205,11 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "direction": (None, DIRECTION),
         "sensitivity": ("sensitivity", POSITIVE),
         "noise_floor": ("acceleration", NON_NEGATIVE),
+        "mount_frequency": ("frequency", POSITIVE),
+        "mount_damping_ratio": ("dimensionless", _Rule(lambda v: 0 < v < 1, "must be in (0, 1)")),
+        "highpass": ("frequency", NON_NEGATIVE),
+        "adc_bits": ("dimensionless", _Rule(lambda v: v == 0 or 8 <= v <= 32, "must be 0 (off) or in [8, 32]")),
+        "adc_range": ("acceleration", POSITIVE),
     },
     CasingPads: {
         "vertical": ("stiffness", POSITIVE),
@@ -659,6 +702,9 @@ def _check_bearings(m: Machine) -> list[str]:
             out.append(f"bearings.{name}.ball_diameter: must be smaller than pitch_diameter ({b.pitch_diameter:g} m)")
         if b.radial_clearance >= b.ball_diameter:
             out.append(f"bearings.{name}.radial_clearance: must be smaller than ball_diameter ({b.ball_diameter:g} m)")
+        if b.radial_clearance <= -1e-3 * b.ball_diameter:
+            out.append(f"bearings.{name}.radial_clearance: a preload (negative clearance) must stay below "
+                       f"0.1 % of the ball diameter ({1e-3 * b.ball_diameter:g} m)")
     return out
 
 
@@ -732,12 +778,6 @@ def _check_sensors(m: Machine) -> list[str]:
 def _check_operating(m: Machine) -> list[str]:
     op = m.operating
     out = [] if m.tacho_shaft in m.shafts else [f"tacho_shaft: unknown shaft {m.tacho_shaft!r}"]
-    limit = 0.45 * op.fs_out
-    modes = [(f"bearings.{n}.pedestal.resonator_frequency", b.pedestal.resonator_frequency)
-             for n, b in m.bearings.items()]
-    modes += [(f"casing.modes.{i}.frequency", mode.frequency) for i, mode in enumerate(m.casing.modes)]
-    out += [f"operating.fs_out: {op.fs_out:g} Hz is too low for {path} = {f:g} Hz (must lie below 0.45 fs_out "
-            f"= {limit:g} Hz)" for path, f in modes if f >= limit]
     first = next(iter(m.shafts.values()), None)
     if op.radial_load_position is not None and first is not None and op.radial_load_position > first.length:
         out.append(f"operating.radial_load_position: beyond the first shaft (length {first.length:g} m)")

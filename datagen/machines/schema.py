@@ -29,6 +29,12 @@ class Shaft:
     length: float  # m, distance between the two bearing centres
     diameter: float  # m
     material: Material
+    rotor_mass: float = 0.0  # kg carried by the shaft besides itself and its gears (a motor rotor, disks), lumped at the bearings
+    rotor_position: float | None = None  # m from the first bearing; None: midspan
+    unbalance: float = 0.0  # kg·m, mass times eccentricity (ISO 21940-11: m_rotor G / Omega)
+    unbalance_position: float | None = None  # m from the first bearing; None: midspan
+    misalignment_force: float = 0.0  # N, twice-per-revolution coupling reaction (parallel misalignment)
+    misalignment_position: float = 0.0  # m from the first bearing: the coupling end
 
 
 @dataclass(frozen=True)
@@ -45,6 +51,7 @@ class Gear:
     bore_diameter: float = 0.025  # m
     mass: float | None = None  # kg; None: solid disc from geometry
     inertia: float | None = None  # kg·m^2 polar; None: solid disc from geometry
+    eccentricity: float = 0.0  # m, runout of the pitch circle about the shaft axis
 
 
 @dataclass(frozen=True)
@@ -70,6 +77,18 @@ class Pedestal:
 
 
 @dataclass(frozen=True)
+class Surface:
+    """Distributed surface deviations of a healthy bearing: race waviness (orders 2 to ``waviness_orders``,
+    amplitude falling as 1/order), contact-filtered race roughness, and ball diameter variation."""
+
+    waviness: float = 0.05e-6  # m rms of each race's waviness
+    waviness_orders: int = 30
+    roughness: float = 0.05e-6  # m rms of each race's roughness after contact filtering
+    correlation_length: float = 0.3e-3  # m along the race (about the contact length)
+    ball_size_spread: float = 0.1e-6  # m, std of the ball diameter deviation
+
+
+@dataclass(frozen=True)
 class Bearing:
     shaft: str
     position: float  # m from the shaft's first bearing
@@ -86,10 +105,11 @@ class Bearing:
     material: Material = field(default_factory=lambda: Material(2.08e11, 0.3, 7850.0))
     damping: float = 500.0  # N·s/m, contact damping, each direction
     row_stagger: float = 0.0  # fraction of the ball pitch between rows
-    slip: float = 0.015  # std of random ball position jitter, fraction of the ball pitch
+    slip: float = 0.015  # std of the ball-pass interval, fraction of it: the cage phase walks at random
     cage_slip: float = 0.0  # mean cage lag, fraction of the kinematic cage speed
     inner_ring_mass: float = 0.1  # kg, lumped with the shaft at the bearing
     pedestal: Pedestal = field(default_factory=Pedestal)
+    surface: Surface = field(default_factory=Surface)
 
 
 @dataclass(frozen=True)
@@ -133,14 +153,63 @@ class Casing:
 
 
 @dataclass(frozen=True)
+class TransferPath:
+    """Structural modes between the node and the accelerometer, drawn per recording from these ranges:
+    ``n_modes`` frequencies log-uniform in ``[f_min, f_max]``, damping ratios log-normal about
+    ``damping_ratio``, participations log-normal (``participation_spread``) sharing ``1 - direct``,
+    each mode driven along a direction up to ``cross_coupling`` x 90 deg off the sensor's axis."""
+
+    n_modes: int = 0
+    f_min: float = 1e3  # Hz
+    f_max: float = 20e3  # Hz
+    damping_ratio: float = 0.03  # median
+    damping_spread: float = 0.4  # std of ln(damping ratio)
+    participation_spread: float = 1.0  # std of ln(participation)
+    direct: float = 1.0  # share of the node's own acceleration (1: no modes)
+    cross_coupling: float = 0.0  # modes lean off the sensor axis by up to this fraction of 90 deg
+
+
+@dataclass(frozen=True)
 class Sensor:
     """An accelerometer on a node: ``<bearing>.resonator``, ``<bearing>.pedestal``, ``<bearing>.shaft``,
-    ``<gear>.centre`` or ``casing``; ``direction`` is ``x`` or ``y``."""
+    ``<gear>.centre`` or ``casing``; ``direction`` is ``x`` or ``y``. The measurement chain: the
+    structural ``path``, the mounting resonance, the ICP coupler's high-pass, the sensor's white
+    noise floor and the converter's quantisation."""
 
     node: str
     direction: str = "y"
     sensitivity: float = 0.0102  # V/(m/s^2) (100 mV/g)
-    noise_floor: float = 1e-3  # m/s^2 rms broadband over the output band
+    noise_floor: float = 1e-3  # m/s^2 rms, white over the output band
+    path: TransferPath = field(default_factory=TransferPath)
+    mount_frequency: float | None = None  # Hz, mounting resonance (stud 25-35 kHz, magnet 5-10 kHz); None: rigid
+    mount_damping_ratio: float = 0.03
+    highpass: float = 0.0  # Hz, first-order corner of the ICP coupler; 0: DC coupled
+    adc_bits: int = 0  # converter resolution; 0: no quantisation
+    adc_range: float = 500.0  # m/s^2, full scale (+-)
+
+
+@dataclass(frozen=True)
+class Motor:
+    """An induction motor driving the motor rotor's shaft line: its speed falls with load torque
+    (slip), its magnetic field pulls the rotor radially at twice line frequency and at the rotor-bar
+    passing order, and its torque ripples at twice line frequency."""
+
+    line_frequency: float = 60.0  # Hz
+    rotor_bars: int = 28
+    rated_torque: float = 10.0  # N·m
+    rated_speed_drop: float = 0.035  # fractional speed drop from no load to rated torque
+    magnetic_pull: float = 0.0  # N amplitude at 2 f_L, vertical
+    bar_pass_force: float = 0.0  # N amplitude at rotor_bars x shaft speed, vertical
+    torque_ripple: float = 0.0  # amplitude at 2 f_L as a fraction of the load torque
+    position: float | None = None  # m from the motor shaft's first bearing; None: midspan
+
+
+@dataclass(frozen=True)
+class Background:
+    """Broadband structural excitation (flow, fans, foundation): white forces of this density on each
+    bearing pedestal, x and y, so that their spectrum carries the structure's resonances."""
+
+    force_density: float = 0.0  # N/sqrt(Hz)
 
 
 @dataclass(frozen=True)
@@ -149,7 +218,7 @@ class Operating:
     load_nm: float  # torque on the load rotor, resisting
     radial_load_n: float = 0.0  # static radial force on the first shaft, midway, along -y
     radial_load_position: float | None = None  # m from the first bearing; None: midspan
-    fs_out: float = 48e3  # Hz output sample rate; integration runs at 4x
+    fs_out: float = 48e3  # Hz output sample rate; the integration step follows from the model
     gravity: bool = False
 
 
@@ -249,3 +318,5 @@ class Machine:
     operating: Operating
     tacho_shaft: str  # shaft whose once-per-revolution pulse is recorded
     cms: Cms | None = None  # the finite-element model of fidelity cms; None: lpm only
+    motor: Motor | None = None  # None: the motor rotor turns at the commanded speed, exciting nothing
+    background: Background = field(default_factory=Background)

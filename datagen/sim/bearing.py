@@ -49,7 +49,8 @@ __all__ = [
     "inner_race_radius",
     "max_ball_drop",
     "outer_race_radius",
-    "slip_offsets",
+    "contact_half_width",
+    "race_surface",
     "spin_ratio",
 ]
 
@@ -303,6 +304,10 @@ def _check_fault(fault: BearingFault, bearing: Bearing) -> None:
         raise ValueError("exit: must be >= 0")
     if fault.entry + fault.exit > 1.0:
         raise ValueError("entry: entry + exit must not exceed 1")
+    if fault.width is not None and not fault.width > 0.0:
+        raise ValueError("width: must be > 0 (or none: the size)")
+    if not fault.axis_wander >= 0.0:
+        raise ValueError("axis_wander: must be >= 0")
 
 
 def defect_profile(
@@ -471,7 +476,8 @@ def bearing_statics(
     1e-15 of the displacement (the floating-point limit when a tiny load sits on a large
     clearance). The stiffness is
     ``sum_j 1.5 K_r max(delta_j, 0)^0.5 n_j n_j^T`` with ``n_j = (cos(phi_j), sin(phi_j))``, and the
-    load zone half angle ``arccos(c_r / |d|)`` (``pi/2`` at zero clearance).
+    load zone half angle ``arccos(c_r / |d|)`` (``pi/2`` at zero clearance, up to ``pi`` with a
+    preload, a negative ``c_r``, that loads every ball).
 
     A zero force has no unique equilibrium inside the clearance: the centred, unloaded solution
     (zero displacement, loads, stiffness, load angle and load zone) is returned.
@@ -480,8 +486,6 @@ def bearing_statics(
     force = np.asarray(force, dtype=float)
     if force.shape != (2,) or not np.all(np.isfinite(force)):
         raise ValueError("force: must be a finite (2,) array")
-    if bearing.radial_clearance < 0.0:
-        raise ValueError("radial_clearance: must be >= 0")
     k_ball = hertz_constant(bearing) if K is None else float(K)
     if not k_ball > 0.0:
         raise ValueError("K: must be > 0")
@@ -510,7 +514,7 @@ def bearing_statics(
         return 0.5 * (h + h.T)
 
     elastic = (5.0 * magnitude / (n * k_radial)) ** (2.0 / 3.0)
-    x = force / magnitude * (clearance + elastic) / math.cos(math.pi / bearing.n_balls)
+    x = force / magnitude * (max(clearance, 0.0) + elastic) / math.cos(math.pi / bearing.n_balls)
     g = residual(x)
     for _ in range(200):
         if np.linalg.norm(g) <= 1e-13 * magnitude:
@@ -534,7 +538,7 @@ def bearing_statics(
 
     radial = approach(x)
     loads = k_ball * (radial * cos_alpha) ** 1.5
-    half_angle = math.acos(min(clearance / float(np.hypot(*x)), 1.0))
+    half_angle = math.acos(min(max(clearance / float(np.hypot(*x)), -1.0), 1.0))
     return BearingStatics(
         displacement=x,
         ball_loads=loads,
@@ -545,20 +549,55 @@ def bearing_statics(
 
 
 # --------------------------------------------------------------------------------------------
-# Slip
+# Healthy surfaces and contacts
 # --------------------------------------------------------------------------------------------
 
 
-def slip_offsets(
-    rng: np.random.Generator, n_balls: int, n_rows: int, n_revolutions: int, sigma: float
-) -> np.ndarray:
-    """Random ball position jitter (rad), one draw per ball per cage revolution.
+def race_surface(rng: np.random.Generator, n: int, circumference: float, waviness: float, orders: int,
+                 roughness: float, correlation_length: float) -> np.ndarray:
+    """Depth (m) of a healthy race surface at ``n`` points over one turn: waviness plus roughness.
 
-    Independent ``N(0, (sigma 2 pi / n_balls)^2)`` values of shape
-    ``(n_revolutions, n_rows * n_balls)``, balls ordered row by row; ``sigma`` is the standard
-    deviation as a fraction of the ball pitch (1-2 % in [Sawalhi]). The kernel applies row ``k``
-    from the ``k``-th time a ball passes the unloaded side.
+    Waviness: orders ``q = 2 .. orders`` with amplitudes proportional to ``1/q`` and random phases,
+    scaled to rms ``waviness`` (order 1 is an eccentricity, taken up by the fit). Roughness: a
+    periodic Gaussian field with autocorrelation ``exp(-(tau / l)^2)``, ``l = correlation_length``
+    (its spectrum ``exp(-(pi k l / C)^2)`` at wavenumber ``k/C``), scaled to rms ``roughness``. A
+    correlation length near the contact length stands for the contact's own filtering of finer
+    roughness. Both have zero mean; ``n`` must resolve ``orders``.
+
+    >>> x = race_surface(np.random.default_rng(0), 4096, 0.1, 0.1e-6, 20, 0.05e-6, 0.3e-3)
+    >>> bool(abs(x.std() - np.hypot(0.1e-6, 0.05e-6)) < 0.02e-6)
+    True
     """
-    if not sigma >= 0.0:
-        raise ValueError("sigma: must be >= 0")
-    return rng.normal(0.0, sigma * 2.0 * math.pi / n_balls, size=(n_revolutions, n_rows * n_balls))
+    if not n > 2 * orders:
+        raise ValueError(f"n: {n} points cannot resolve waviness order {orders}")
+    k = np.arange(n // 2 + 1)
+    out = np.zeros(n)
+    if waviness > 0:
+        q = np.arange(2, orders + 1)
+        spec = np.zeros(len(k), complex)
+        spec[q] = np.exp(2j * np.pi * rng.random(len(q))) / q
+        w = np.fft.irfft(spec, n)
+        out += waviness * w / w.std()
+    if roughness > 0:
+        spec = np.exp(-((np.pi * k * correlation_length / circumference) ** 2)) * (
+            rng.standard_normal(len(k)) + 1j * rng.standard_normal(len(k)))
+        spec[0] = 0.0
+        r = np.fft.irfft(spec, n)
+        out += roughness * r / r.std()
+    return out
+
+
+def contact_half_width(bearing: Bearing, ball_load: float, K: float) -> float:
+    """Half-width (m) of the contact across the rolling direction at ``ball_load`` (N).
+
+    The elastic approach of one race is about half the ball's total ``delta = (Q / K)^(2/3)``; the
+    half-width is taken as ``a = sqrt(R_y delta / 2)`` with ``1/R_y = (2/d)(1 - 1/(2 f_i))`` the
+    transverse curvature of ball and inner groove (the sphere-on-plane relation ``a^2 = R delta``
+    with the groove's conformity; within a factor of about 1.3 of the Hertz ellipse for usual
+    conformities).
+    """
+    if not ball_load > 0:
+        return 0.0
+    delta = (ball_load / K) ** (2.0 / 3.0)
+    r_y = 0.5 * bearing.ball_diameter / (1.0 - 0.5 / bearing.inner_groove_conformity)
+    return math.sqrt(r_y * delta / 2.0)

@@ -50,7 +50,7 @@ from ..fe.frf import ModalModel, modal_model, read_modal_model, write_modal_mode
 from ..fe.model import COMPONENTS, FEModel, Superelement, restrict
 from ..fe.reduction import reduce
 from ..machines.schema import FECasing, Machine
-from .lpm import Builder, LumpedModel, complete, gear_geometry
+from .lpm import Builder, LumpedModel, complete, gear_geometry, rotor_share
 
 _RIGID_ON_PADS = 6  # the casing's lowest modes: its rigid-body motion on the rubber pads
 
@@ -206,8 +206,10 @@ def _shaft_parts(machine: Machine, shaft: str) -> tuple[Segment, tuple[Disk, ...
             r2 = (gear.module * gear.n_teeth / 2) ** 2 + (gear.bore_diameter / 2) ** 2
             disks.append(Disk(f"{g}.centre", gear.position, geo.mass, geo.inertia,
                               geo.mass * (3 * r2 + gear.face_width**2) / 12))
-    disks += [Disk(f"{b}.shaft", brg.position, brg.inner_ring_mass, 0.0, 0.0)
-              for b, brg in machine.bearings.items() if brg.shaft == shaft]
+    bearings = sorted(((b, brg) for b, brg in machine.bearings.items() if brg.shaft == shaft),
+                      key=lambda kv: kv[1].position)
+    disks += [Disk(f"{b}.shaft", brg.position, brg.inner_ring_mass + rotor_share(s, bearings, brg), 0.0, 0.0)
+              for b, brg in bearings]
     return Segment(s.length, s.diameter, s.material), tuple(disks), machine.cms.shafts.element_length
 
 

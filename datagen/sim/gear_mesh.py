@@ -489,7 +489,22 @@ def mesh_stiffness(
 
     k, ke, pairs = _fold(kp, n), _fold(kp * ep, n), _fold((kp > 0).astype(np.int8), n)
     e = np.divide(ke, k, out=np.zeros_like(k), where=k > 0)
+    e += _runout(driver, driven, n_cycles, n, rng)
     return MeshStiffness(k, e, pairs, n_cycles, n, geo.contact_ratio, float(k.mean()))
+
+
+def _runout(driver: Gear, driven: Gear, n_cycles: int, n: int, rng) -> np.ndarray:
+    """Transmission error of the gears' eccentricities on the grid u = i / n (mesh cycles): each gear's
+    runout ``e_g sin(2 pi u / z_g + phi_g)`` projected on the line of action, so that the mesh lines
+    carry sidebands at both shaft rates (phases from ``rng``)."""
+    u = np.arange(n_cycles * n) / n
+    out = np.zeros_like(u)
+    for gear in (driver, driven):
+        if gear.eccentricity > 0:
+            if rng is None:
+                raise ValueError("rng: a numpy Generator is required when a gear has an eccentricity")
+            out += gear.eccentricity * np.sin(2 * np.pi * u / gear.n_teeth + rng.uniform(0, 2 * np.pi))
+    return out
 
 
 @dataclass(frozen=True)

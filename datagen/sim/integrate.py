@@ -17,6 +17,7 @@ complex pair and 1 for a real (overdamped) mode.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -83,25 +84,46 @@ def modal_system(M: np.ndarray, K0: np.ndarray, C0: np.ndarray, B: np.ndarray, r
     return ModalSystem(lam_k, w, E, I0, I1, P, R, S, D, h)
 
 
-@dataclass
-class ForceModel:
-    """Everything the compiled force evaluation needs, as flat arrays (see :mod:`datagen.sim.simulate`)."""
+class Modal(NamedTuple):
+    """The modal update of :func:`run_block` as real arrays over ``[Re z; Im z]``: row 0 of ``E, I0,
+    I1`` for the step, row 1 for its refinement into sub-steps; ``PT = [Re P, Im P]^T`` over the
+    nonlinear forces, ``R`` the readout of their coordinates and the mesh velocities, ``S`` and
+    ``D`` the sensor rows and their feedthrough of the nonlinear forces."""
 
-    xi_s: np.ndarray  # (n_g,)
-    f_s: np.ndarray  # (n_g,)
-    Kt: np.ndarray  # (n_g, n_g)
-    # bearings (n_b) and their balls (max n_j per bearing)
-    hertz: np.ndarray
-    clearance: np.ndarray
+    E_re: np.ndarray
+    E_im: np.ndarray
+    I0_re: np.ndarray
+    I0_im: np.ndarray
+    I1_re: np.ndarray
+    I1_im: np.ndarray
+    PT: np.ndarray
+    R: np.ndarray
+    S: np.ndarray
+    D: np.ndarray
+
+
+class ForceModel(NamedTuple):
+    """The bearing and mesh force model as flat arrays, in the mirrored bearing frames, with every
+    angle linear in the input shaft angle ``theta`` measured from the start of the integration."""
+
+    xi_s: np.ndarray  # (n_g,) static generalised coordinates
+    f_s: np.ndarray  # (n_g,) static nonlinear forces
+    Kt: np.ndarray  # (n_g, n_g) their linearisation, moved into the linear part
+    # bearings (n_b) and their balls (jmax = most balls in all rows of one bearing)
+    hertz: np.ndarray  # N/m^1.5 per ball
+    clearance: np.ndarray  # m (negative: preload)
     cos_alpha: np.ndarray
     n_j: np.ndarray  # int64, balls in all rows
-    ball_off: np.ndarray  # (n_b, n_j) current angular offset of each ball from the cage angle (state)
-    ball_cos: np.ndarray  # (n_b, n_j) cos and sin of ball_off (state)
+    ball_off: np.ndarray  # (n_b, jmax) each ball's angle from the cage angle
+    ball_cos: np.ndarray  # its cos and sin
     ball_sin: np.ndarray
-    slip_rev: np.ndarray  # (n_b, n_j) int64, index of the slip draw in use (state)
-    next_thr: np.ndarray  # (n_b, n_j) cage angle at which the next draw starts (state)
-    base_off: np.ndarray  # (n_b, n_j) kinematic offset
-    slip: np.ndarray  # (n_b, n_rev, n_j) slip draws (rad)
+    ball_gap: np.ndarray  # (n_b, jmax) m, each ball's diameter deficit (a larger ball: negative)
+    surf_outer: np.ndarray  # (n_b, n_sf) outer-race surface depth over one turn (m; waviness and roughness)
+    surf_inner: np.ndarray  # (n_b, n_sf) inner-race surface depth over one turn of the ring
+    surf_max: np.ndarray  # (n_b,) largest |outer| + |inner| depth: a ball further off contact skips the lookup
+    cage0: np.ndarray  # (n_b,) cage angle = cage0 + cage_rate theta + cage wander
+    cage_rate: np.ndarray
+    ring_rate: np.ndarray  # (n_b,) inner-ring angle per radian of theta
     # defects (n_d)
     d_bearing: np.ndarray  # int64
     d_kind: np.ndarray  # int64: 0 outer race, 1 inner race, 2 ball
@@ -111,172 +133,213 @@ class ForceModel:
     d_extent: np.ndarray  # rad
     d_table: np.ndarray  # (n_d, n_pts) depth (m), entry first in the direction of travel
     d_steep: np.ndarray  # (n_d, n_pts) int8: a ball at this table point makes the next step refined
+    d_pos0: np.ndarray  # (n_d,) defect angle (inner race) or ball spin angle = d_pos0 + d_rate theta
+    d_rate: np.ndarray
     # meshes (n_m)
     backlash: np.ndarray
     c_mesh: np.ndarray
     k_table: np.ndarray  # (n_m, n_k) mesh stiffness over one period (N/m)
     e_table: np.ndarray  # (n_m, n_k) profile deviation (m)
+    k_healthy: np.ndarray  # (n_m, n_k) the same without tooth faults (for the fault's share of the force)
+    e_healthy: np.ndarray
+    mesh_faulty: np.ndarray  # (n_m,) int8
     mesh_period: np.ndarray  # int64, table length in use per mesh
-    # kinematics, linear in the input shaft angle theta (rad, from the start):
-    cage0: np.ndarray  # (n_b,) cage angle = cage0 + cage_rate theta
-    cage_rate: np.ndarray
-    d_pos0: np.ndarray  # (n_d,) defect angle (inner race) or ball spin angle = d_pos0 + d_rate theta
-    d_rate: np.ndarray
     mesh_phase0: np.ndarray  # (n_m,) table position = mesh_phase0 + mesh_rate theta
     mesh_rate: np.ndarray
 
 
-@numba.njit(cache=True, fastmath=_FASTMATH)
-def run_block(z, pu, E_re, E_im, I0_re, I0_im, I1_re, I1_im, PT, R, S, D, xi_s, f_s, Kt, hertz, clearance,
-              cos_alpha, n_j, ball_off, ball_cos, ball_sin, slip_rev, next_thr, base_off, slip, d_bearing, d_kind,
-              d_first, d_count, d_ball, d_extent, d_table, d_steep, backlash, c_mesh, k_table, e_table, mesh_period,
-              cage0, cage_rate, d_pos0, d_rate, mesh_phase0, mesh_rate, theta, ext, sens_out, force_out, force_sum,
-              refine, init):
-    """Advance ``len(theta) - 1`` steps from modal state ``z = [Re z; Im z]``; ``pu`` carries
-    ``P u_n`` (same layout) between calls. ``theta`` (input shaft angle) and ``ext`` (external load
-    channels) hold their values at the block's start and at each step's end. Row 0 of the
-    coefficients ``E, I0, I1`` is for the step, row 1 for its refinement into ``refine[1]`` sub-steps,
-    used when at the previous evaluation a ball sat on a steep part of a defect (``d_steep``;
-    ``refine[0]`` carries that flag between calls): the force history through a spall's abrupt exit
-    is then sampled finely enough. ``PT = [Re P, Im P]^T`` (n_c, 2m), ``R`` and ``S`` real rows over
-    ``[Re z; Im z]``. With ``init`` only ``pu`` is set, from the forces at ``z`` and the inputs at
-    index 0. Returns the number of steps completed (fewer when a sensor value is not finite).
+class Inputs(NamedTuple):
+    """Time-dependent inputs of one block, at its start and at each step's end (``n + 1`` rows)."""
 
-    Generalised forces: ``u = [g; ext]``, ``g`` the bearings' Hertz forces (x, y each) and the mesh
-    forces minus their static values plus their linearisation (see :mod:`datagen.sim.statics`)."""
-    m = E_re.shape[1]
-    n_steps = 1 if init else theta.shape[0] - 1
-    n_c = PT.shape[0]
-    n_s = S.shape[0]
-    n_g = xi_s.shape[0]
-    n_b = hertz.shape[0]
-    n_m = backlash.shape[0]
-    n_pts = d_table.shape[1]
+    theta: np.ndarray  # (n+1,) input shaft angle from the start (rad)
+    pext: np.ndarray  # (n+1, 2m) modal projection P_ext f_ext of the external forces
+    cage: np.ndarray  # (n+1, n_b) cage wander: random deviation of each cage angle (rad)
+    gain: np.ndarray  # (n+1, n_d, 2) share of each defect in contact (ball faults: outer, inner race)
+
+
+class State(NamedTuple):
+    """What the loop carries from block to block, updated in place."""
+
+    z: np.ndarray  # (2m,) modal state [Re z; Im z]
+    pu: np.ndarray  # (2m,) P u_n of the last step, same layout
+    refine: np.ndarray  # int64 [flag, sub-steps]: refine the next step (a ball on a steep defect part)
+    force_sum: np.ndarray  # (n_g,) sum of each nonlinear force over the steps
+    force_sq: np.ndarray  # (n_g,) sum of its squares
+    fault_sq: np.ndarray  # (n_g,) sum of the squared force change a defect or tooth fault causes
+
+
+@numba.njit(cache=True, fastmath=_FASTMATH)
+def run_block(md, fm, inp, st, sens_out, force_out, init):
+    """Advance ``len(inp.theta) - 1`` steps of the modal model ``md`` with forces ``fm`` from state
+    ``st``, writing the sensor rows into ``sens_out`` (and, when it has a row per step, the nonlinear
+    forces into ``force_out``). A step is refined into ``st.refine[1]`` sub-steps when at the
+    previous evaluation a ball sat on a steep part of a defect (``d_steep``): the force history
+    through a spall's abrupt exit is then sampled finely enough. With ``init`` only ``st.pu`` is
+    set, from the forces at ``st.z`` and the inputs at index 0. Returns the number of steps
+    completed (fewer when a sensor value is not finite).
+
+    Generalised forces ``u``: the bearings' Hertz forces (x, y each) and the mesh forces minus their
+    static values plus their linearisation (see :mod:`datagen.sim.statics`); the external forces
+    enter through ``inp.pext``, their sensor feedthrough is added by the caller."""
+    z, pu, refine = st.z, st.pu, st.refine
+    m = md.E_re.shape[1]
+    n_steps = 1 if init else inp.theta.shape[0] - 1
+    n_c = md.PT.shape[0]
+    n_s = md.S.shape[0]
+    n_b = fm.hertz.shape[0]
+    n_m = fm.backlash.shape[0]
+    n_d = fm.d_bearing.shape[0]
+    n_pts = fm.d_table.shape[1]
+    n_sf = fm.surf_outer.shape[1]
     two_pi = 2.0 * np.pi
     inv_two_pi = 1.0 / two_pi
     u = np.zeros(n_c)
-    depth = np.zeros(ball_off.shape[1])
-    xi = np.zeros(R.shape[0])
-    fout = np.zeros(n_g)
+    depth = np.zeros(fm.ball_cos.shape[1])
+    xi = np.zeros(md.R.shape[0])
+    fout = np.zeros(n_c)
+    ffault = np.zeros(n_c)
     p = np.zeros(2 * m)
     npu = np.zeros(2 * m)
     record = force_out.shape[0] == n_steps
-    n_e = ext.shape[1]
     for step in range(n_steps):
         n_sub = refine[1] if refine[0] else 1
         row = 1 if refine[0] else 0
         refine[0] = 0
         for sub in range(n_sub):
             w = (sub + 1.0) / n_sub
-            th = theta[0] if init else theta[step] + (theta[step + 1] - theta[step]) * w
+            i_a = 0 if init else step
+            i_b = 0 if init else step + 1
+            wa = 1.0 if init else 1.0 - w
+            th = inp.theta[i_a] * wa + inp.theta[i_b] * (1.0 - wa)
             # predictor: zero-order hold of the forces over the step
             for k in range(m):
                 if init:
                     p[k], p[m + k] = z[k], z[m + k]
                 else:
                     zr, zi, ur, ui = z[k], z[m + k], pu[k], pu[m + k]
-                    p[k] = E_re[row, k] * zr - E_im[row, k] * zi + I0_re[row, k] * ur - I0_im[row, k] * ui
-                    p[m + k] = E_re[row, k] * zi + E_im[row, k] * zr + I0_re[row, k] * ui + I0_im[row, k] * ur
-            for r in range(R.shape[0]):
+                    p[k] = md.E_re[row, k] * zr - md.E_im[row, k] * zi + md.I0_re[row, k] * ur - md.I0_im[row, k] * ui
+                    p[m + k] = md.E_re[row, k] * zi + md.E_im[row, k] * zr + md.I0_re[row, k] * ui + md.I0_im[row, k] * ur
+            for r in range(md.R.shape[0]):
                 acc = 0.0
                 for k in range(2 * m):
-                    acc += R[r, k] * p[k]
+                    acc += md.R[r, k] * p[k]
                 xi[r] = acc
             # bearings
             for b in range(n_b):
-                nj = n_j[b]
-                phi_c = cage0[b] + cage_rate[b] * th
-                for j in range(nj):
-                    if phi_c >= next_thr[b, j]:  # the ball passes the unloaded side: next slip draw
-                        slip_rev[b, j] += 1
-                        ball_off[b, j] = base_off[b, j] + slip[b, slip_rev[b, j], j]
-                        ball_cos[b, j] = np.cos(ball_off[b, j])
-                        ball_sin[b, j] = np.sin(ball_off[b, j])
-                        next_thr[b, j] += two_pi
+                nj = fm.n_j[b]
+                phi_c = fm.cage0[b] + fm.cage_rate[b] * th + inp.cage[i_a, b] * wa + inp.cage[i_b, b] * (1.0 - wa)
+                ring = fm.ring_rate[b] * th
                 faulty = False
-                for d in range(d_bearing.shape[0]):
-                    if d_bearing[d] != b:
+                for d in range(n_d):
+                    if fm.d_bearing[d] != b:
                         continue
                     if not faulty:
                         for j in range(nj):
                             depth[j] = 0.0
                         faulty = True
-                    ext_d = d_extent[d]
-                    pos0 = d_pos0[d] + d_rate[d] * th
-                    ball = d_kind[d] == 2
-                    lo = d_first[d] + d_ball[d] if ball else d_first[d]
-                    hi = lo + 1 if ball else d_first[d] + d_count[d]
+                    ext_d = fm.d_extent[d]
+                    pos0 = fm.d_pos0[d] + fm.d_rate[d] * th
+                    ball = fm.d_kind[d] == 2
+                    lo = fm.d_first[d] + fm.d_ball[d] if ball else fm.d_first[d]
+                    hi = lo + 1 if ball else fm.d_first[d] + fm.d_count[d]
                     for j in range(lo, hi):
                         for half in range(2 if ball else 1):
                             if ball:  # the spot on the ball faces the outer race, half a turn later the inner
                                 rel = pos0 + np.pi * half
-                                rel -= two_pi * np.floor(rel * inv_two_pi)
                             else:
-                                rel = phi_c + ball_off[b, j] - pos0
-                                rel -= two_pi * np.floor(rel * inv_two_pi)
+                                rel = phi_c + fm.ball_off[b, j] - pos0
+                            rel -= two_pi * np.floor(rel * inv_two_pi)
                             if rel < ext_d:
+                                g = inp.gain[i_a, d, half] * wa + inp.gain[i_b, d, half] * (1.0 - wa)
                                 x = rel / ext_d * (n_pts - 1)
                                 i0 = min(int(x), n_pts - 2)
                                 fr = x - i0
-                                depth[j] += d_table[d, i0] * (1.0 - fr) + d_table[d, i0 + 1] * fr
-                                if d_steep[d, i0]:
+                                depth[j] += g * (fm.d_table[d, i0] * (1.0 - fr) + fm.d_table[d, i0 + 1] * fr)
+                                if fm.d_steep[d, i0] and g > 0.0:
                                     refine[0] = 1
-                dx = xi[2 * b] + xi_s[2 * b]
-                dy = xi[2 * b + 1] + xi_s[2 * b + 1]
-                ca = cos_alpha[b]
-                cl = clearance[b]
+                dx = xi[2 * b] + fm.xi_s[2 * b]
+                dy = xi[2 * b + 1] + fm.xi_s[2 * b + 1]
+                ca = fm.cos_alpha[b]
+                cl = fm.clearance[b]
+                smax = fm.surf_max[b]
                 cc = np.cos(phi_c)
                 sc = np.sin(phi_c)
                 fx = 0.0
                 fy = 0.0
+                fx0 = 0.0
+                fy0 = 0.0
                 for j in range(nj):
-                    cj = cc * ball_cos[b, j] - sc * ball_sin[b, j]
-                    sj = sc * ball_cos[b, j] + cc * ball_sin[b, j]
-                    dlt = dx * cj + dy * sj - cl
-                    if faulty:
+                    cj = cc * fm.ball_cos[b, j] - sc * fm.ball_sin[b, j]
+                    sj = sc * fm.ball_cos[b, j] + cc * fm.ball_sin[b, j]
+                    dlt = dx * cj + dy * sj - cl - fm.ball_gap[b, j]
+                    if dlt + smax <= 0.0:  # off contact whatever the surfaces and defects
+                        continue
+                    if smax > 0.0:  # race surfaces under the ball: outer fixed, inner turning with the ring
+                        a = (phi_c + fm.ball_off[b, j]) * inv_two_pi
+                        xo = (a - np.floor(a)) * n_sf
+                        a -= ring * inv_two_pi
+                        xn = (a - np.floor(a)) * n_sf
+                        io = min(int(xo), n_sf - 1)
+                        jn = min(int(xn), n_sf - 1)
+                        fo = xo - io
+                        fn = xn - jn
+                        dlt -= (fm.surf_outer[b, io] * (1.0 - fo) + fm.surf_outer[b, (io + 1) % n_sf] * fo
+                                + fm.surf_inner[b, jn] * (1.0 - fn) + fm.surf_inner[b, (jn + 1) % n_sf] * fn)
+                    if faulty and depth[j] != 0.0:
+                        h0 = max(dlt * ca, 0.0)
+                        q0 = h0 * np.sqrt(h0)
+                        fx0 += q0 * cj
+                        fy0 += q0 * sj
                         dlt -= depth[j]
-                    dlt = max(dlt * ca, 0.0)
-                    q = dlt * np.sqrt(dlt)
+                        h = max(dlt * ca, 0.0)
+                        q = h * np.sqrt(h)
+                    else:
+                        h = max(dlt * ca, 0.0)
+                        q = h * np.sqrt(h)
+                        fx0 += q * cj
+                        fy0 += q * sj
                     fx += q * cj
                     fy += q * sj
-                kb = hertz[b] * ca
+                kb = fm.hertz[b] * ca
                 fout[2 * b] = kb * fx
                 fout[2 * b + 1] = kb * fy
-                u[2 * b] = -kb * fx - f_s[2 * b]
-                u[2 * b + 1] = -kb * fy - f_s[2 * b + 1]
+                ffault[2 * b] = kb * (fx - fx0)
+                ffault[2 * b + 1] = kb * (fy - fy0)
+                u[2 * b] = -kb * fx - fm.f_s[2 * b]
+                u[2 * b + 1] = -kb * fy - fm.f_s[2 * b + 1]
             # gear meshes: contact, separation inside the backlash, back-flank contact
             for mm in range(n_m):
                 i = 2 * n_b + mm
-                v = xi[n_g + mm]
-                period = mesh_period[mm]
-                pos = mesh_phase0[mm] + mesh_rate[mm] * th
+                v = xi[n_c + mm]
+                period = fm.mesh_period[mm]
+                pos = fm.mesh_phase0[mm] + fm.mesh_rate[mm] * th
                 pos -= period * np.floor(pos / period)
                 i0 = int(pos)
                 fr = pos - i0
                 i1 = i0 + 1 if i0 + 1 < period else 0
-                k = k_table[mm, i0] * (1.0 - fr) + k_table[mm, i1] * fr
-                dl = xi[i] + xi_s[i] - (e_table[mm, i0] * (1.0 - fr) + e_table[mm, i1] * fr)
-                f = 0.0
-                if dl > 0.0:
-                    f = max(k * dl + c_mesh[mm] * v, 0.0)
-                elif dl < -backlash[mm]:
-                    f = min(k * (dl + backlash[mm]) + c_mesh[mm] * v, 0.0)
+                f = _mesh_force(fm.k_table[mm, i0] * (1.0 - fr) + fm.k_table[mm, i1] * fr,
+                                xi[i] + fm.xi_s[i] - (fm.e_table[mm, i0] * (1.0 - fr) + fm.e_table[mm, i1] * fr),
+                                v, fm.c_mesh[mm], fm.backlash[mm])
+                ffault[i] = 0.0
+                if fm.mesh_faulty[mm]:
+                    ffault[i] = f - _mesh_force(
+                        fm.k_healthy[mm, i0] * (1.0 - fr) + fm.k_healthy[mm, i1] * fr,
+                        xi[i] + fm.xi_s[i] - (fm.e_healthy[mm, i0] * (1.0 - fr) + fm.e_healthy[mm, i1] * fr),
+                        v, fm.c_mesh[mm], fm.backlash[mm])
                 fout[i] = f
-                u[i] = -f - f_s[i] + c_mesh[mm] * v
-            for r in range(n_g):
+                u[i] = -f - fm.f_s[i] + fm.c_mesh[mm] * v
+            for r in range(n_c):
                 acc = 0.0
-                for c in range(n_g):
-                    acc += Kt[r, c] * xi[c]
+                for c in range(n_c):
+                    acc += fm.Kt[r, c] * xi[c]
                 u[r] += acc
-            for e in range(n_e):
-                u[n_g + e] = ext[0, e] if init else ext[step, e] + (ext[step + 1, e] - ext[step, e]) * w
             # corrector: first-order hold between the forces at both ends of the step
             for k in range(2 * m):
-                npu[k] = 0.0
+                npu[k] = inp.pext[i_a, k] * wa + inp.pext[i_b, k] * (1.0 - wa)
             for c in range(n_c):
                 uc = u[c]
                 for k in range(2 * m):
-                    npu[k] += PT[c, k] * uc
+                    npu[k] += md.PT[c, k] * uc
             if init:
                 for k in range(2 * m):
                     pu[k] = npu[k]
@@ -284,21 +347,23 @@ def run_block(z, pu, E_re, E_im, I0_re, I0_im, I1_re, I1_im, PT, R, S, D, xi_s, 
             for k in range(m):
                 dr = npu[k] - pu[k]
                 di = npu[m + k] - pu[m + k]
-                z[k] = p[k] + I1_re[row, k] * dr - I1_im[row, k] * di
-                z[m + k] = p[m + k] + I1_re[row, k] * di + I1_im[row, k] * dr
+                z[k] = p[k] + md.I1_re[row, k] * dr - md.I1_im[row, k] * di
+                z[m + k] = p[m + k] + md.I1_re[row, k] * di + md.I1_im[row, k] * dr
             for k in range(2 * m):
                 pu[k] = npu[k]
         ok = True
         for s in range(n_s):
             a = 0.0
             for k in range(2 * m):
-                a += S[s, k] * z[k]
+                a += md.S[s, k] * z[k]
             for c in range(n_c):
-                a += D[s, c] * u[c]
+                a += md.D[s, c] * u[c]
             sens_out[step, s] = a
             ok = ok and np.isfinite(a)
-        for r in range(n_g):
-            force_sum[r] += fout[r]
+        for r in range(n_c):
+            st.force_sum[r] += fout[r]
+            st.force_sq[r] += fout[r] * fout[r]
+            st.fault_sq[r] += ffault[r] * ffault[r]
             if record:
                 force_out[step, r] = fout[r]
         if not ok:
@@ -306,26 +371,39 @@ def run_block(z, pu, E_re, E_im, I0_re, I0_im, I1_re, I1_im, PT, R, S, D, xi_s, 
     return n_steps
 
 
-def kernel_arrays(system: ModalSystem, fm: ForceModel, n_sub: int) -> tuple:
-    """The constant arguments of :func:`run_block` after the state, in order; coefficients for the
-    step and for its refinement into ``n_sub`` sub-steps."""
+@numba.njit(cache=True, fastmath=_FASTMATH, inline="always")
+def _mesh_force(k, dl, v, c, backlash):
+    """Mesh force of stiffness ``k`` at deflection ``dl`` and velocity ``v``: contact (never pulling),
+    separation inside the backlash, back-flank contact beyond it."""
+    if dl > 0.0:
+        return max(k * dl + c * v, 0.0)
+    if dl < -backlash:
+        return min(k * (dl + backlash) + c * v, 0.0)
+    return 0.0
+
+
+def modal_arrays(system: ModalSystem, n_c: int, n_sub: int) -> tuple[Modal, np.ndarray, np.ndarray]:
+    """The :class:`Modal` arrays of ``system`` over its first ``n_c`` inputs (the nonlinear forces),
+    coefficients for the step and for its refinement into ``n_sub`` sub-steps; and for the remaining
+    (external) inputs ``[Re P; Im P]`` (2m, n_ext) and the sensor feedthrough (n_s, n_ext)."""
     c = np.ascontiguousarray
     split = lambda A: c(np.hstack([A.real, -A.imag]))  # noqa: E731  rows acting on [Re z; Im z]
     coef = [etd_coefficients(system.lam, system.h), etd_coefficients(system.lam, system.h / n_sub)]
     rows = [c(np.vstack([cf[i] for cf in coef])) for i in range(3)]
-    return (rows[0].real.copy(), rows[0].imag.copy(), rows[1].real.copy(), rows[1].imag.copy(), rows[2].real.copy(),
-            rows[2].imag.copy(), c(np.vstack([system.P.real, system.P.imag]).T), split(system.R), split(system.S),
-            c(system.D), fm.xi_s, fm.f_s, fm.Kt, fm.hertz, fm.clearance, fm.cos_alpha, fm.n_j, fm.ball_off,
-            fm.ball_cos, fm.ball_sin, fm.slip_rev, fm.next_thr, fm.base_off, fm.slip, fm.d_bearing, fm.d_kind,
-            fm.d_first, fm.d_count, fm.d_ball, fm.d_extent, fm.d_table, fm.d_steep, fm.backlash, fm.c_mesh, fm.k_table,
-            fm.e_table, fm.mesh_period, fm.cage0, fm.cage_rate, fm.d_pos0, fm.d_rate, fm.mesh_phase0, fm.mesh_rate)
+    P = np.vstack([system.P.real, system.P.imag])
+    md = Modal(rows[0].real.copy(), rows[0].imag.copy(), rows[1].real.copy(), rows[1].imag.copy(),
+               rows[2].real.copy(), rows[2].imag.copy(), c(P[:, :n_c].T), split(system.R), split(system.S),
+               c(system.D[:, :n_c]))
+    return md, c(P[:, n_c:]), c(system.D[:, n_c:])
 
 
-def initial_forces(arrays: tuple, ext0: np.ndarray, refine: np.ndarray) -> np.ndarray:
-    """``P u_0`` as ``[Re; Im]`` at zero deviation, theta = 0 and external loads ``ext0``; ``arrays``
-    from :func:`kernel_arrays`. Sets ``refine[0]`` for the first step."""
-    m, n_s, n_g = arrays[0].shape[1], arrays[8].shape[0], arrays[10].shape[0]
-    pu = np.zeros(2 * m)
-    run_block(np.zeros_like(pu), pu, *arrays, np.zeros(1), ext0.reshape(1, -1), np.zeros((1, n_s)),
-              np.zeros((0, n_g)), np.zeros(n_g), refine, True)
-    return pu
+def new_state(md: Modal) -> State:
+    n_c = md.PT.shape[0]
+    return State(np.zeros(md.PT.shape[1]), np.zeros(md.PT.shape[1]), np.array([0, 1], dtype=np.int64),
+                 np.zeros(n_c), np.zeros(n_c), np.zeros(n_c))
+
+
+def initial_forces(md: Modal, fm: ForceModel, inp: Inputs, st: State) -> None:
+    """Set ``st.pu`` to ``P u_0`` at the state ``st.z`` and the inputs at index 0 of ``inp``, and
+    ``st.refine[0]`` for the first step."""
+    run_block(md, fm, inp, st, np.zeros((1, md.S.shape[0])), np.zeros((0, md.PT.shape[0])), True)

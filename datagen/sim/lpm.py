@@ -162,6 +162,18 @@ def rotor_lines(machine: Machine) -> dict[str, str]:
     return line
 
 
+def rotor_share(shaft, bearings, bearing) -> float:
+    """Part of ``shaft.rotor_mass`` lumped at ``bearing`` (one of the shaft's two ``(name, bearing)``,
+    sorted by position) by the lever rule about ``shaft.rotor_position`` (midspan when None)."""
+    if shaft.rotor_mass == 0.0 or len(bearings) != 2:
+        return 0.0
+    (_, b1), (_, b2) = bearings
+    span = b2.position - b1.position
+    pos = b1.position + span / 2 if shaft.rotor_position is None else shaft.rotor_position
+    far = b2.position - pos if bearing is b1 else pos - b1.position
+    return shaft.rotor_mass * far / span
+
+
 def assemble(machine: Machine, resonator_stiffness: dict[str, float] | None = None) -> LumpedModel:
     """Assemble the LPM of ``machine``; resonator springs default to ``m_r (2 pi f_r)^2`` of the isolated
     oscillator (:func:`datagen.sim.statics.operating_point` tunes them on the coupled model)."""
@@ -197,7 +209,7 @@ def _assemble(machine: Machine, k_res: dict[str, float]) -> LumpedModel:
                 bld.dof(f"{node}.{d}", m)
         for name, b in bearings:
             for d in "xy":
-                bld.dof(f"{name}.shaft.{d}", b.inner_ring_mass)
+                bld.dof(f"{name}.shaft.{d}", b.inner_ring_mass + rotor_share(shaft, bearings, b))
         for gname, gear in gears:
             for d in "xy":
                 bld.dof(f"{gname}.centre.{d}", geo[gname].mass)

@@ -24,6 +24,7 @@ class Recording:
     params: dict
     seed: int | list[int]  # the seed, or the entropy of the SeedSequence given
     diagnostics: dict = field(default_factory=dict)
+    checks: dict = field(default_factory=dict)  # fault_visibility, signal_rms (see datagen.sim.simulate)
 
     @property
     def primary(self) -> np.ndarray:

@@ -48,7 +48,10 @@ class BearingFault:
     (rad) of an extended rough fault. ``angle`` is the angle of the defect's centre from the centre of
     the load zone: fixed for the outer race, at t = 0 for the inner race (which turns with the shaft).
     ``entry`` and ``exit`` are fractions of the length over which the depth ramps in (gradual) and out
-    (abrupt). ``roughness`` is the rms depth variation of an extended fault.
+    (abrupt). ``roughness`` is the rms depth variation of an extended fault. A ball defect meets a
+    race only while the wandering spin axis brings it into the contact: its latitude off the rolling
+    track is a random process of standard deviation ``axis_wander``, and the share of the defect
+    (``width`` across) inside the contact scales its depth.
     """
 
     type: str
@@ -63,6 +66,8 @@ class BearingFault:
     arc: float = 0.0
     roughness: float = 3e-6
     ball: int = 0
+    width: float | None = None  # m across the rolling direction; None: the size (a round pit)
+    axis_wander: float = 0.3  # rad, std of a ball defect's latitude from the rolling track (spin-axis wander)
 
 
 @dataclass(frozen=True)
@@ -92,7 +97,6 @@ class Scenario:
     speed: SpeedProfile
     load: LoadProfile
     faults: tuple = ()
-    snr_db: float | None = None  # additive white sensor noise; None: the sensors' noise floor only
 
     @property
     def fault_type(self) -> str:

@@ -1,4 +1,5 @@
-"""The measurement chain: anti-alias filtering and decimation, tacho pulses, sensor noise."""
+"""The measurement chain: transfer path and mounting, anti-alias filtering and decimation, the
+accelerometer and converter, tacho pulses, background noise."""
 from __future__ import annotations
 
 import math
@@ -62,10 +63,66 @@ def tacho_pulses(revolutions, t: np.ndarray, fs: float, width: float = 1 / 32) -
     return (high(r1) - high(r0)) / (r1 - r0)
 
 
-def sensor_noise(y: np.ndarray, floor_rms: float, snr_db: float | None, rng: np.random.Generator) -> np.ndarray:
-    """White Gaussian noise: the sensor's floor plus, with ``snr_db``, noise of power var(y) / 10^(snr/10)."""
-    var = floor_rms**2 + (np.var(y) / 10 ** (snr_db / 10) if snr_db is not None else 0.0)
-    return rng.normal(0.0, math.sqrt(var), len(y))
+class PathFilter:
+    """The structure between a node and its accelerometer and the accelerometer's mounting, as a
+    linear filter at the internal rate ``fs``, applied block by block (state carried).
+
+    ``y = H_mount(s) (direct x + sum_k p_k H_k(s) (cos b_k x + sin b_k x_cross))``: each mode is
+    driven by the node's motion along its own direction ``b_k`` off the sensor axis (uniform within
+    ``+-cross_coupling 90 deg``), with the base-excitation transmissibility ``H_k(s) = (2 zeta_k w_k s + w_k^2) / (s^2 + 2 zeta_k w_k s + w_k^2)`` (1 at low
+    frequency: the participations ``p_k`` share ``1 - direct``, so the rigid transmission is kept),
+    the mounting resonance of the same form. Modes are drawn per recording from the sensor's
+    :class:`~datagen.machines.schema.TransferPath` ranges with ``rng``: frequencies log-uniform in
+    ``[f_min, min(f_max, 0.45 fs)]``, damping ratios and participations log-normal. Each biquad is
+    the bilinear transform pre-warped at its own frequency. The path is taken as light: it does
+    not load the node (no reaction on the model)."""
+
+    def __init__(self, sensor, fs: float, rng: np.random.Generator):
+        path = sensor.path
+        self.direct = path.direct if path.n_modes else 1.0
+        hi = min(path.f_max, 0.45 * fs)
+        self.freqs = np.exp(rng.uniform(math.log(path.f_min), math.log(max(hi, path.f_min)), path.n_modes))
+        self.zetas = np.clip(path.damping_ratio * np.exp(path.damping_spread * rng.standard_normal(path.n_modes)),
+                             1e-3, 0.5)
+        p = np.exp(path.participation_spread * rng.standard_normal(path.n_modes))
+        self.shares = (1.0 - self.direct) * p / p.sum() if path.n_modes else p
+        self.modes = np.array([_transmissibility(f, z, fs) for f, z in zip(self.freqs, self.zetas)]).reshape(-1, 1, 6)
+        self.zi = np.zeros((path.n_modes, 1, 2))
+        self.angles = rng.uniform(-1.0, 1.0, path.n_modes) * path.cross_coupling * math.pi / 2
+        self.mount = None
+        if sensor.mount_frequency is not None and sensor.mount_frequency < 0.45 * fs:
+            self.mount = _transmissibility(sensor.mount_frequency, sensor.mount_damping_ratio, fs)[None]
+            self.mount_zi = np.zeros((1, 2))
+
+    def __call__(self, x: np.ndarray, cross: np.ndarray) -> np.ndarray:
+        y = self.direct * x
+        for k in range(len(self.shares)):
+            drive = math.cos(self.angles[k]) * x + math.sin(self.angles[k]) * cross
+            out, self.zi[k] = signal.sosfilt(self.modes[k], drive, zi=self.zi[k])
+            y = y + self.shares[k] * out
+        if self.mount is not None:
+            y, self.mount_zi = signal.sosfilt(self.mount, y, zi=self.mount_zi)
+        return y
+
+
+def _transmissibility(f: float, zeta: float, fs: float) -> np.ndarray:
+    """One biquad (sos row) of ``(2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``, bilinear, pre-warped at ``f``."""
+    w = 2 * fs * math.tan(math.pi * f / fs)
+    b, a = signal.bilinear([2 * zeta * w, w * w], [1.0, 2 * zeta * w, w * w], fs)
+    return np.concatenate([b, a]) / a[0]
+
+
+def acquire(y: np.ndarray, sensor, fs: float, rng: np.random.Generator) -> np.ndarray:
+    """The accelerometer's output at the output rate ``fs``: the ICP coupler's first-order high-pass
+    (causal, as the hardware), the sensor's white noise floor (absolute, m/s^2 rms) and the
+    converter's quantisation to ``adc_bits`` over ``+-adc_range`` (clipped)."""
+    if sensor.highpass > 0:
+        y = signal.sosfilt(signal.butter(1, sensor.highpass, "highpass", fs=fs, output="sos"), y)
+    y = y + rng.normal(0.0, sensor.noise_floor, len(y))
+    if sensor.adc_bits:
+        lsb = 2 * sensor.adc_range / 2**sensor.adc_bits
+        y = np.clip(np.round(y / lsb) * lsb, -sensor.adc_range, sensor.adc_range)
+    return y
 
 
 def coloured_noise(rng: np.random.Generator, n: int, fs: float, rms: float, exponent: float,

@@ -24,8 +24,9 @@ import numpy as np
 from ..machines.schema import Machine
 from . import bearing as brg
 from .gear_mesh import mesh_stiffness
-from .integrate import ForceModel, initial_forces, kernel_arrays, modal_system, run_block
-from .sensors import Decimator, antialias_filter, sensor_noise, tacho_pulses
+from .excitation import OrnsteinUhlenbeck, RandomWalk, cage_wander_step, contact_share, excitation, loaded_speed
+from .integrate import ForceModel, Inputs, State, initial_forces, modal_arrays, modal_system, new_state, run_block
+from .sensors import Decimator, PathFilter, acquire, antialias_filter, tacho_pulses
 from ..fe.frf import force_response
 from .cms import cms_model
 from .lpm import rotor_lines
@@ -46,7 +47,8 @@ class SimulationError(RuntimeError):
 
 @dataclasses.dataclass(frozen=True)
 class Settings:
-    oversampling: int = 4  # integration rate / output rate
+    oversampling: int | None = None  # integration rate / output rate; None: from the model (steps_per_period)
+    steps_per_period: float = 10.0  # internal steps per period of the linearised model's highest mode
     refine_substeps: int = 4  # sub-steps of a step through the steep part of a defect
     refine_depth: float = 0.5e-6  # m: depth change per step above which a defect is steep
     settle_s: float = 0.05  # simulated before t = 0 and discarded (start-up transient)
@@ -59,6 +61,18 @@ class Settings:
 
 FIDELITIES = ("lpm", "cms")
 VIRTUAL_SENSORS = ("recovery", "impulse_response")
+_SURFACE_POINTS = 8192  # race surface table per turn
+_WANDER_TURNS = 4.0  # correlation time of a ball defect's latitude, in spin turns
+
+
+def oversampling(settings: Settings, op: OperatingPoint, fs_out: float) -> int:
+    """Internal steps per output sample: ``settings.oversampling``, or the least integer for which the
+    step resolves the highest natural frequency of the linearised model with ``steps_per_period``
+    steps (so the physics does not depend on the output rate; at least 2)."""
+    if settings.oversampling is not None:
+        return settings.oversampling
+    f_top = float(np.max(op.natural_frequencies()))
+    return max(2, math.ceil(settings.steps_per_period * f_top / fs_out - 1e-9))
 
 
 def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int | np.random.SeedSequence = 0,
@@ -66,8 +80,10 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     """Simulate ``duration_s`` seconds of ``machine`` under ``scenario``.
 
     Deterministic in ``seed`` (an int or a ``numpy.random.SeedSequence``): independent streams are
-    spawned for ball slip, fault geometry (roughness, profile errors), initial angles, noise and the
-    random perturbation of a ``cms`` structure (``settings.fidelity``).
+    spawned for the cage's random walk, fault geometry (roughness, profile errors), initial angles,
+    noise, the random perturbation of a ``cms`` structure (``settings.fidelity``), the transfer
+    path's modes, the excitation forces and the healthy race surfaces. With a motor the shaft runs
+    below the scenario's (no-load) speed in proportion to the load torque; the labels give that speed.
     Raises ``ValueError`` for a scenario that does not fit the machine and :class:`SimulationError`
     when the integration diverges.
     """
@@ -81,51 +97,63 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     if settings.virtual_sensor != "recovery" and settings.fidelity != "cms":
         raise ValueError("virtual_sensor: applies to fidelity cms only")
     ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-    rng_slip, rng_geometry, rng_phase, rng_noise, rng_structure = (np.random.default_rng(s) for s in ss.spawn(5))
+    (rng_slip, rng_geometry, rng_phase, rng_noise, rng_structure, rng_path, rng_excitation,
+     rng_surface) = (np.random.default_rng(s) for s in ss.spawn(8))
     structure = cms_model(machine, rng_structure, settings.virtual_sensor) if settings.fidelity == "cms" else None
+    scenario = dataclasses.replace(scenario, speed=loaded_speed(machine, scenario.speed, scenario.load))
 
     fs_out = machine.operating.fs_out
-    fs = fs_out * settings.oversampling
-    h = 1.0 / fs
     hertz = {name: brg.hertz_constant(b) for name, b in machine.bearings.items()}
-    tables = [mesh_stiffness(machine.gears[m.driver], machine.gears[m.driven],
-                             _gear_faults(scenario, m.driver), _gear_faults(scenario, m.driven),
-                             m.samples_per_mesh, m.profile_error_rms, rng_geometry) for m in machine.meshes]
+    tables, healthy = [], []  # the mesh tables, and the same without tooth faults (same profile errors)
+    for m in machine.meshes:
+        faults = _gear_faults(scenario, m.driver) + _gear_faults(scenario, m.driven)
+        rng_healthy = copy.deepcopy(rng_geometry)
+        tables.append(mesh_stiffness(machine.gears[m.driver], machine.gears[m.driven], _gear_faults(scenario, m.driver),
+                                     _gear_faults(scenario, m.driven), m.samples_per_mesh, m.profile_error_rms,
+                                     rng_geometry))
+        healthy.append(mesh_stiffness(machine.gears[m.driver], machine.gears[m.driven], (), (), m.samples_per_mesh,
+                                      m.profile_error_rms, rng_healthy) if faults else tables[-1])
     op = operating_point(machine, tables, hertz, scenario.load.load_nm, machine.operating.radial_load_n,
                          None if structure is None else structure.model)
     model = op.model
     n_b, n_m = len(machine.bearings), len(machine.meshes)
     n_g = 2 * n_b + n_m
+    ovs = oversampling(settings, op, fs_out)
+    fs = fs_out * ovs
+    h = 1.0 / fs
 
     sense = _shaft_senses(machine)
     mirror = np.ones(n_g)
     mirror[0:2 * n_b:2] = [sense[b.shaft] for b in machine.bearings.values()]
     G = mirror[:, None] * model.G
     sensors = sensor_rows(machine, model) if structure is None else structure.sensors
-    B = np.column_stack([G.T, model.loads["load_torque"], model.loads["inertial"]])
+    n_s = sensors.shape[0]
+    if structure is None:  # and the cross-axis motion each sensor's path mixes in
+        sensors = np.vstack([sensors, cross_rows(machine, model)])
+    exc = excitation(machine, model, sense, scenario.load.load_nm, fs, rng_excitation)
     impulse = None if structure is None else structure.impulse
     # Approach B also needs the bearings' relative velocities, for their contact damping force
-    system = modal_system(model.M, op.K0, op.C0, B, G, G[2 * n_b:], sensors, h,
+    system = modal_system(model.M, op.K0, op.C0, np.column_stack([G.T, exc.B]), G, G[2 * n_b:], sensors, h,
                           G[:2 * n_b] if impulse is not None else None)
+    md, P_ext, D_ext = modal_arrays(system, n_g, settings.refine_substeps)
 
-    pad = 4 * settings.oversampling * 64  # internal samples beyond both ends for the filter edges
+    pad = 4 * ovs * 64  # internal samples beyond both ends for the filter edges
     n_settle = int(round(settings.settle_s * fs)) + pad
     n_out = int(round(duration_s * fs_out))
-    n_total = n_settle + n_out * settings.oversampling + pad
+    n_total = n_settle + n_out * ovs + pad
     t0 = -n_settle * h
 
     kin = SpeedProfiles(scenario.speed, scenario.load, duration_s)
     theta_0 = float(kin.angle(np.array([t0]))[0])
     step_angle = 2 * np.pi * _max_speed(scenario.speed) * h  # largest input shaft rotation in one step
-    fm = _force_model(machine, scenario, op, mirror, hertz, tables, kin.max_angle(t0, n_total * h), step_angle,
-                      settings.refine_depth, rng_slip, rng_geometry, rng_phase)
+    fm, processes = _force_model(machine, scenario, op, mirror, hertz, tables, healthy, step_angle, h, settings.refine_depth,
+                                 rng_slip, rng_geometry, rng_phase, rng_surface)
 
-    fm_initial = copy.deepcopy(fm) if settings.record_forces else None
-    n_s = sensors.shape[0]
     block_out = np.empty((_BLOCK, system.S.shape[0]))
     internal = np.empty((n_total, n_s)) if settings.record_forces else None
-    fir = antialias_filter(settings.oversampling, settings.passband, settings.antialias_attenuation_db)
-    decimator = Decimator(fir, settings.oversampling, n_settle - 1, n_out, n_s) if impulse is None else None
+    fir = antialias_filter(ovs, settings.passband, settings.antialias_attenuation_db)
+    decimator = Decimator(fir, ovs, n_settle - 1, n_out, n_s) if impulse is None else None
+    paths = [PathFilter(sensor, fs, rng_path) for sensor in machine.sensors.values()] if impulse is None else []
     record = np.zeros((n_total if settings.record_forces else 0, n_g))
     if impulse is not None:  # Approach B: the bearing forces on the casing hubs, decimated with some history
         names = list(machine.bearings)
@@ -133,35 +161,36 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
                         for n in impulse.input_names])
         contact_damping = np.repeat([b.damping for b in machine.bearings.values()], 2)[hub]
         n_hist = int(settings.settle_s * fs_out)
-        forces_out = Decimator(fir, settings.oversampling, n_settle - 1 - n_hist * settings.oversampling, n_hist + n_out,
-                               len(hub))
+        forces_out = Decimator(fir, ovs, n_settle - 1 - n_hist * ovs, n_hist + n_out, len(hub))
         if not settings.record_forces:
             record = np.empty((_BLOCK, n_g))
-    force_sum = np.zeros(n_g)
-    arrays = kernel_arrays(system, fm, settings.refine_substeps)
-    refine = np.array([0, settings.refine_substeps], dtype=np.int64)
-    z = np.zeros(2 * len(system.lam))
+    st = new_state(md)
+    st.refine[1] = settings.refine_substeps
 
-    def ext(t):
-        return np.column_stack([kin.load(t) - scenario.load.load_nm, kin.acceleration(t)])
+    def inputs(t):
+        theta = kin.angle(t)
+        ext = exc.values(t, kin, theta)
+        return Inputs(theta - theta_0, ext @ P_ext.T, *(p.block(len(t)) for p in processes)), ext
 
-    pu = initial_forces(arrays, ext(np.array([t0]))[0], refine)
+    initial_forces(md, fm, inputs(np.array([t0]))[0], st)
     for start in range(0, n_total, _BLOCK):
         stop = min(start + _BLOCK, n_total)
         t = t0 + h * np.arange(start, stop + 1)
+        inp, ext = inputs(t)
         rec = record[start:stop] if settings.record_forces else record[:stop - start] if impulse is not None else record
         out = block_out[:stop - start]
-        done = run_block(z, pu, *arrays, kin.angle(t) - theta_0, ext(t), out, rec, force_sum, refine, False)
+        done = run_block(md, fm, inp, st, out, rec, False)
+        out[:done] += ext[1:done + 1] @ D_ext.T  # the external forces' direct feedthrough
         worst = np.max(np.abs(out[:done, :n_s])) if done else 0.0
         if done < stop - start or not worst < _MAX_ACCEL:
             raise SimulationError(
                 f"integration diverged at t = {t0 + h * (start + done):.6f} s (acceleration {worst:.3g} m/s^2): "
-                f"the nonlinear contact forces are too stiff for the step h = {h:.3g} s; raise operating.fs_out "
-                f"or check the bearing/mesh stiffness and clearance")
+                f"the nonlinear contact forces are too stiff for the step h = {h:.3g} s; raise "
+                f"Settings.steps_per_period or check the bearing/mesh stiffness and clearance")
         if impulse is None:
-            decimator.push(out)
+            decimator.push(np.column_stack([path(out[:, i], out[:, n_s + i]) for i, path in enumerate(paths)]))
         else:  # Hertzian and viscous contact forces on the hub, in the unmirrored frame
-            forces_out.push((rec[:done, hub] + contact_damping * out[:done, n_s + hub]) * mirror[hub])
+            forces_out.push((rec[:done, hub] + contact_damping * out[:done, sensors.shape[0] + hub]) * mirror[hub])
         if internal is not None:
             internal[start:stop] = out[:, :n_s]
 
@@ -170,18 +199,48 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
         response = force_response(impulse, structure.impulse_damping, forces_out.out, fs_out)[n_hist:]
     for s, (name, sensor) in enumerate(machine.sensors.items()):
         y = decimator.out[:, s] if impulse is None else response[:, impulse.output_names.index(name)]
-        accel[name] = y + sensor_noise(y, sensor.noise_floor, scenario.snr_db, rng_noise)
+        accel[name] = acquire(y, sensor, fs_out, rng_noise)
+        if s == 0:
+            clean = acquire(y, dataclasses.replace(sensor, noise_floor=0.0, adc_bits=0), fs_out, rng_noise)
     ratio = model.line_ratio[machine.tacho_shaft]
     tacho = tacho_pulses(lambda tt: ratio * kin.angle(tt) / (2 * np.pi), np.arange(n_out) / fs_out, fs_out)
-    diagnostics = {"mean_force": force_sum / n_total, "operating_point": op, "modal": system}
+    diagnostics = {"mean_force": st.force_sum / n_total, "operating_point": op, "modal": system,
+                   "excitation": exc.names}
     if settings.record_forces:
         diagnostics["forces"] = record
         diagnostics["accel_internal"] = internal
         diagnostics["t_internal"] = t0 + h * np.arange(1, n_total + 1)
-        diagnostics["force_model"] = fm_initial  # before the kernel advanced its slip state
-        diagnostics["sensor_rows"] = sensors  # acceleration of each sensor = rows @ q''
+        diagnostics["force_model"] = fm
+        diagnostics["sensor_rows"] = sensors[:n_s]  # acceleration of each sensor = rows @ q''
+    checks = {"fault_visibility": fault_visibility(st, fm, n_total), "signal_rms": float(np.sqrt(np.mean(clean**2)))}
     return Recording(fs_out, accel, tacho, labels(machine, scenario), _params(machine, scenario, op, tables, hertz,
-                     settings, duration_s), _seed_value(seed), diagnostics)
+                     settings, duration_s, ovs), _seed_value(seed), diagnostics, checks)
+
+
+def fault_visibility(st: State, fm: ForceModel, n_steps: int) -> float:
+    """The fault's share of the forces it acts through: rms of the force change the defects and tooth
+    faults cause, over the rms fluctuation of those bearings' and meshes' forces (0 when healthy)."""
+    n_b = len(fm.hertz)
+    faulty = np.zeros(len(st.force_sum), bool)
+    for b in fm.d_bearing:
+        faulty[2 * b:2 * b + 2] = True
+    faulty[2 * n_b:] = fm.mesh_faulty.astype(bool)
+    if not faulty.any():
+        return 0.0
+    var = st.force_sq[faulty] / n_steps - (st.force_sum[faulty] / n_steps) ** 2
+    return float(np.sqrt(st.fault_sq[faulty].sum() / n_steps / max(var.sum(), 1e-30)))
+
+
+def cross_rows(machine: Machine, model) -> np.ndarray:
+    """Per sensor, the row of the perpendicular direction at its node (a resonator: its pedestal;
+    zero where the model has none): the cross-axis motion its transfer path mixes in."""
+    rows = np.zeros((len(machine.sensors), len(model.dofs)))
+    for i, s in enumerate(machine.sensors.values()):
+        node = s.node.replace(".resonator", ".pedestal")
+        dof = f"{node}.{'x' if s.direction == 'y' else 'y'}"
+        if dof in model.dofs:
+            rows[i, model.index(dof)] = 1.0
+    return rows
 
 
 def _seed_value(seed) -> int | list[int]:
@@ -217,35 +276,39 @@ def _gear_faults(scenario: Scenario, gear: str) -> tuple:
     return tuple(f for f in scenario.faults if isinstance(f, GearFault) and f.gear == gear)
 
 
-def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, span_angle, step_angle, refine_depth,
-                 rng_slip, rng_geometry, rng_phase) -> ForceModel:
+def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, healthy, step_angle, h, refine_depth,
+                 rng_slip, rng_geometry, rng_phase, rng_surface) -> tuple[ForceModel, list]:
     """Flat arrays of the bearing and mesh force model, in the mirrored bearing frames, with kinematics
-    linear in the input shaft angle theta measured from the start of the integration."""
+    linear in the input shaft angle theta measured from the start of the integration; and the
+    random processes of its inputs (cage wander per bearing, contact share of each defect)."""
     ratios = op.model.line_ratio
     bearings = list(machine.bearings.values())
+    names = list(machine.bearings)
     n_b = len(bearings)
     n_j = np.array([b.n_rows * b.n_balls for b in bearings], dtype=np.int64)
     jmax = int(n_j.max()) if n_b else 1
-    base_off = np.zeros((n_b, jmax))
+    ball_off, ball_gap = np.zeros((n_b, jmax)), np.zeros((n_b, jmax))
+    surf_outer, surf_inner = np.zeros((n_b, _SURFACE_POINTS)), np.zeros((n_b, _SURFACE_POINTS))
+    for i, b in enumerate(bearings):
+        ball_off[i, :n_j[i]] = brg.ball_angles(b, 0.0)
+        sf = b.surface
+        ball_gap[i, :n_j[i]] = rng_surface.normal(0.0, sf.ball_size_spread, n_j[i])
+        for table, radius in ((surf_outer, brg.outer_race_radius(b)), (surf_inner, brg.inner_race_radius(b))):
+            table[i] = brg.race_surface(rng_surface, _SURFACE_POINTS, 2 * np.pi * radius, sf.waviness, sf.waviness_orders,
+                                        sf.roughness, sf.correlation_length)
+    speed = 2 * np.pi * _max_speed(scenario.speed)
     cage_rate = np.array([brg.cage_ratio(b) * (1.0 - b.cage_slip) * ratios[b.shaft] for b in bearings])
     cage0 = rng_phase.uniform(0, 2 * np.pi, n_b)
+    wander = RandomWalk([cage_wander_step(b.slip, b.n_balls, r * speed, h) for b, r in zip(bearings, cage_rate)],
+                        rng_slip)
     load_angle = np.array([math.atan2(f[1], mirror[2 * i] * f[0]) if math.hypot(*f) > 0 else -math.pi / 2
                            for i, f in enumerate(op.bearing_force)])
-    n_rev = int(math.ceil(max(cage_rate, default=0.0) * span_angle / (2 * np.pi))) + 3
-    slip = np.zeros((n_b, n_rev, jmax))
-    for i, b in enumerate(bearings):
-        base_off[i, :n_j[i]] = brg.ball_angles(b, 0.0)
-        slip[i, :, :n_j[i]] = brg.slip_offsets(rng_slip, b.n_balls, b.n_rows, n_rev, b.slip)
-    # a ball takes its next slip draw each time it passes the middle of the unloaded side
-    next_thr = (load_angle + np.pi)[:, None] - base_off
-    next_thr += 2 * np.pi * np.ceil((cage0[:, None] - next_thr) / (2 * np.pi))
-    ball_off = base_off + slip[:, 0, :]
 
-    names = list(machine.bearings)
     defects = [f for f in scenario.faults if isinstance(f, BearingFault)]
     profiles = [brg.defect_profile(f, machine.bearings[f.bearing], rng_geometry) for f in defects]
     d_table = np.zeros((len(defects), max((len(p.depth) for p in profiles), default=2)))
     d_pos0, d_rate = np.zeros(len(defects)), np.zeros(len(defects))
+    wander_std, wander_tau, widths, half_widths = [], [], [], []
     for k, (f, prof) in enumerate(zip(defects, profiles)):
         i, b = names.index(f.bearing), machine.bearings[f.bearing]
         kind = _DEFECT_KIND[f.type]
@@ -253,9 +316,18 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, s
         d_table[k, :len(prof.depth)] = prof.depth[::-1] if kind == 1 else prof.depth
         if kind == 2:
             d_pos0[k], d_rate[k] = rng_phase.uniform(0, 2 * np.pi), brg.spin_ratio(b) * ratios[b.shaft]
+            ball_load = brg.bearing_statics(b, op.bearing_force[i], K=hertz[f.bearing]).ball_loads.max()
+            spin = d_rate[k] * speed
+            wander_std += [f.axis_wander * b.ball_diameter / 2] * 2
+            wander_tau += [_WANDER_TURNS * 2 * np.pi / spin] * 2
+            half_widths.append(brg.contact_half_width(b, ball_load, hertz[f.bearing]))
         else:
             d_pos0[k] = load_angle[i] + f.angle - prof.extent / 2
             d_rate[k] = ratios[b.shaft] if kind == 1 else 0.0
+            half_widths.append(None)
+        widths.append(f.size if f.width is None else f.width)
+    gain = DefectContact(half_widths, widths, OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry)
+                         if wander_std else None)
     faulty_b = [names.index(f.bearing) for f in defects]
     kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
     rel_rate = np.where(kinds == 2, d_rate, np.abs(d_rate - cage_rate[faulty_b])) if defects else np.zeros(0)
@@ -263,25 +335,53 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, s
 
     n_k = max((t.k.size for t in tables), default=1)
     k_table, e_table = np.zeros((len(tables), n_k)), np.zeros((len(tables), n_k))
-    for i, t in enumerate(tables):
+    k_healthy, e_healthy = np.zeros((len(tables), n_k)), np.zeros((len(tables), n_k))
+    for i, (t, th) in enumerate(zip(tables, healthy)):
         k_table[i, :t.k.size], e_table[i, :t.e.size] = t.k, t.e
+        k_healthy[i, :th.k.size], e_healthy[i, :th.e.size] = th.k, th.e
+    mesh_faulty = np.array([t is not th for t, th in zip(tables, healthy)], dtype=np.int8)
     drivers = [machine.gears[m.driver] for m in machine.meshes]
     mesh_rate = np.array([g.n_teeth * ratios[g.shaft] * t.samples_per_mesh / (2 * np.pi) for g, t in zip(drivers, tables)])
     as_int = lambda v: np.array(v, dtype=np.int64)  # noqa: E731
-    return ForceModel(
+    fm = ForceModel(
         xi_s=mirror * op.xi_s, f_s=mirror * op.f_s, Kt=op.Kt * np.outer(mirror, mirror),
         hertz=np.array([hertz[n] for n in names]), clearance=np.array([b.radial_clearance for b in bearings]),
         cos_alpha=np.array([math.cos(b.contact_angle) for b in bearings]), n_j=n_j,
-        ball_off=ball_off, ball_cos=np.cos(ball_off), ball_sin=np.sin(ball_off),
-        slip_rev=np.zeros((n_b, jmax), dtype=np.int64), next_thr=next_thr, base_off=base_off, slip=slip,
+        ball_off=ball_off, ball_cos=np.cos(ball_off), ball_sin=np.sin(ball_off), ball_gap=ball_gap,
+        surf_outer=surf_outer, surf_inner=surf_inner,
+        surf_max=np.abs(surf_outer).max(axis=1) + np.abs(surf_inner).max(axis=1) if n_b else np.zeros(0),
+        cage0=cage0, cage_rate=cage_rate, ring_rate=np.array([ratios[b.shaft] for b in bearings]),
         d_bearing=as_int(faulty_b), d_kind=kinds,
         d_first=as_int([f.row * machine.bearings[f.bearing].n_balls for f in defects]),
         d_count=as_int([machine.bearings[f.bearing].n_balls for f in defects]), d_ball=as_int([f.ball for f in defects]),
         d_extent=np.array([p.extent for p in profiles], dtype=float), d_table=d_table, d_steep=d_steep,
+        d_pos0=d_pos0, d_rate=d_rate,
         backlash=np.array([m.backlash for m in machine.meshes]), c_mesh=op.mesh_damping.copy(),
-        k_table=k_table, e_table=e_table, mesh_period=as_int([t.k.size for t in tables]),
-        cage0=cage0, cage_rate=cage_rate, d_pos0=d_pos0, d_rate=d_rate,
+        k_table=k_table, e_table=e_table, k_healthy=k_healthy, e_healthy=e_healthy, mesh_faulty=mesh_faulty,
+        mesh_period=as_int([t.k.size for t in tables]),
         mesh_phase0=rng_phase.uniform(0, 1, len(tables)) * np.array([t.k.size for t in tables]), mesh_rate=mesh_rate)
+    return fm, [wander, gain]
+
+
+class DefectContact:
+    """Per block, the share of each defect in contact: 1 for race defects; for a ball defect, at the
+    outer and the inner race, the share of its width inside the contact band while its latitude off
+    the rolling track wanders (:class:`~datagen.sim.excitation.OrnsteinUhlenbeck`, two channels per
+    ball defect: a separate draw per race, so strikes on the two races come and go independently)."""
+
+    def __init__(self, half_widths, widths, latitude):
+        self.half_widths, self.widths, self.latitude = half_widths, widths, latitude
+
+    def block(self, n: int) -> np.ndarray:
+        out = np.ones((n, len(self.widths), 2))
+        lat = self.latitude.block(n) if self.latitude is not None else None
+        c = 0
+        for d, (a, w) in enumerate(zip(self.half_widths, self.widths)):
+            if a is not None:
+                out[:, d, 0] = contact_share(lat[:, c], a, w)
+                out[:, d, 1] = contact_share(lat[:, c + 1], a, w)
+                c += 2
+        return out
 
 
 def _max_speed(speed: SpeedProfile) -> float:
@@ -376,15 +476,14 @@ def labels(machine: Machine, scenario: Scenario) -> dict:
     return out
 
 
-def _params(machine, scenario, op: OperatingPoint, tables, hertz, settings: Settings, duration_s) -> dict:
+def _params(machine, scenario, op: OperatingPoint, tables, hertz, settings: Settings, duration_s, ovs) -> dict:
     from ..machines.load import machine_to_dict
 
     return {
         "machine": machine_to_dict(machine),
         "scenario": {"speed": dataclasses.asdict(scenario.speed), "load": dataclasses.asdict(scenario.load),
-                     "faults": [{"kind": type(f).__name__, **dataclasses.asdict(f)} for f in scenario.faults],
-                     "snr_db": scenario.snr_db},
-        "settings": dataclasses.asdict(settings),
+                     "faults": [{"kind": type(f).__name__, **dataclasses.asdict(f)} for f in scenario.faults]},
+        "settings": {**dataclasses.asdict(settings), "oversampling": ovs},
         "duration_s": duration_s,
         "derived": {
             "hertz_constant": hertz,
@@ -399,8 +498,7 @@ def _params(machine, scenario, op: OperatingPoint, tables, hertz, settings: Sett
     }
 
 
-def default_scenario(machine: Machine, fault_type: str = "healthy", fault_overrides: dict | None = None,
-                     snr_db: float | None = None) -> Scenario:
+def default_scenario(machine: Machine, fault_type: str = "healthy", fault_overrides: dict | None = None) -> Scenario:
     """The machine's operating point with one fault of ``fault_type`` at a sensible default place: a
     bearing fault on the bearing under the first sensor (else the first bearing), a gear fault on
     tooth 0 of the first mesh's driven gear. ``fault_overrides`` maps fault field names to values
@@ -413,7 +511,7 @@ def default_scenario(machine: Machine, fault_type: str = "healthy", fault_overri
     if fault_type == "healthy":
         if overrides:
             raise ValueError(f"fault.{next(iter(overrides))}: a healthy scenario has no fault fields")
-        return Scenario(speed, load, (), snr_db)
+        return Scenario(speed, load, ())
     if fault_type in BEARING_FAULTS:
         node = next(iter(machine.sensors.values())).node.split(".")[0] if machine.sensors else ""
         fault = BearingFault(fault_type, node if node in machine.bearings else next(iter(machine.bearings), ""))
@@ -443,6 +541,6 @@ def default_scenario(machine: Machine, fault_type: str = "healthy", fault_overri
         # a ground, rough eighth of the race (Sawalhi & Randall 2008 Part II): shallow, short ramps
         extended = {"arc": np.pi / 4, "depth": 5e-6, "entry": 0.1, "exit": 0.02}
         fault = dataclasses.replace(fault, **{k: v for k, v in extended.items() if k not in values})
-    scenario = Scenario(speed, load, (fault,), snr_db)
+    scenario = Scenario(speed, load, (fault,))
     check_scenario(machine, scenario)
     return scenario

@@ -1,0 +1,202 @@
+"""What excites a machine besides its faults, as forces and torques on the model's DOFs, and the
+random processes of the bearing kinematics; each evaluated per block of steps with numpy.
+
+* Unbalance (ISO 21940-11): a rotating force ``u (phi'^2 [cos phi, sin phi] - phi'' [-sin phi, cos phi])``
+  of ``u = m e`` at the shaft's unbalance plane; it also sweeps the load zone.
+* Parallel misalignment: a coupling reaction pulsating at twice the shaft speed in a fixed direction.
+* An induction motor: the magnetic pull at twice line frequency, the rotor-bar passing force at
+  ``rotor_bars`` times the shaft speed (both vertical), a torque ripple at twice line frequency in
+  proportion to the load, and the speed falling with load torque (slip).
+* Structural background: white forces on every bearing pedestal.
+* The cage phase walks at random (cumulative slip: ball-pass intervals jitter by ``slip``), and a
+  ball defect meets a race only while the wandering spin axis brings it into the contact.
+
+Forces on a shaft are applied at its bearing nodes by the lever rule (statically equivalent).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy.signal import lfilter
+
+from ..machines.schema import Machine
+from .scenario import LoadProfile, SpeedProfile
+from .timing import SpeedProfiles
+
+def loaded_speed(machine: Machine, speed: SpeedProfile, load: LoadProfile) -> SpeedProfile:
+    """The shaft speed under load: an induction motor's speed falls with its torque,
+    ``f = f_0 (1 - drop T / T_rated)`` (linear torque-slip law below rated torque); ``speed`` is the
+    no-load speed. Unchanged without a motor."""
+    motor = machine.motor
+    if motor is None or motor.rated_speed_drop == 0.0:
+        return speed
+    factor = 1.0 - motor.rated_speed_drop * load.load_nm / motor.rated_torque
+    if not factor > 0:
+        raise ValueError(f"load.load_nm: {load.load_nm:g} N*m stalls the motor (rated {motor.rated_torque:g} N*m, "
+                         f"speed drop {motor.rated_speed_drop:g} at rated torque)")
+    end = None if speed.end_speed_hz is None else speed.end_speed_hz * factor
+    return dataclasses.replace(speed, speed_hz=speed.speed_hz * factor, end_speed_hz=end)
+
+
+def lever(model, machine: Machine, shaft: str, position: float | None, direction: str) -> np.ndarray:
+    """Unit load vector of a force along ``direction`` at ``position`` (None: midspan) on ``shaft``,
+    shared between its two bearing nodes by the lever rule."""
+    brs = sorted(((n, b) for n, b in machine.bearings.items() if b.shaft == shaft), key=lambda kv: kv[1].position)
+    v = np.zeros(len(model.dofs))
+    if len(brs) != 2:
+        return v
+    (n1, b1), (n2, b2) = brs
+    span = b2.position - b1.position
+    pos = b1.position + span / 2 if position is None else position
+    v[model.index(f"{n1}.shaft.{direction}")] += (b2.position - pos) / span
+    v[model.index(f"{n2}.shaft.{direction}")] += (pos - b1.position) / span
+    return v
+
+
+@dataclasses.dataclass
+class Excitation:
+    """External forces ``f(t) = B @ values(t)``: ``B`` (n_dof, n_ch) unit load vectors, ``values`` the
+    channels' amplitudes per block (``t`` the block's times, ``theta`` the input shaft angle)."""
+
+    B: np.ndarray
+    names: list[str]
+    _terms: list  # per channel: a function of (t, theta, theta', theta'', load torque) -> amplitude
+    _background: "WhiteForce | None"
+    _n_det: int  # channels before the background ones
+
+    def values(self, t: np.ndarray, kin: SpeedProfiles, theta: np.ndarray) -> np.ndarray:
+        rate, acc, load = 2 * np.pi * kin.frequency(t), kin.acceleration(t), kin.load(t)
+        out = np.empty((len(t), len(self.names)))
+        for c, term in enumerate(self._terms):
+            out[:, c] = term(t, theta, rate, acc, load)
+        if self._background is not None:
+            out[:, self._n_det:] = self._background.block(len(t))
+        return out
+
+
+class WhiteForce:
+    """Independent white Gaussian forces of ``density`` (N/sqrt(Hz)) at sample rate ``fs``; consecutive
+    blocks share their end points (a block of ``n`` values starts with the last of the previous one)."""
+
+    def __init__(self, density: float, fs: float, n_channels: int, rng: np.random.Generator):
+        self.std, self.n, self.rng = density * math.sqrt(fs / 2.0), n_channels, rng
+        self.last = self.std * rng.standard_normal(n_channels)
+
+    def block(self, n: int) -> np.ndarray:
+        out = np.empty((n, self.n))
+        out[0] = self.last
+        out[1:] = self.std * self.rng.standard_normal((n - 1, self.n))
+        self.last = out[-1]
+        return out
+
+
+def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float, fs: float,
+               rng: np.random.Generator) -> Excitation:
+    """The external forces of ``machine`` (``model`` its assembled model, ``sense`` the sense of rotation
+    of each shaft, ``load_nm`` the mean load torque, ``fs`` the internal rate); phases drawn from ``rng``."""
+    cols, names, terms = [], [], []
+    ratio = model.line_ratio
+
+    def add(name, vector, term):
+        if np.any(vector):
+            cols.append(vector)
+            names.append(name)
+            terms.append(term)
+
+    add("load_torque", model.loads["load_torque"], lambda t, th, w, a, load: load - load_nm)  # its mean is static
+    add("inertial", model.loads["inertial"], lambda t, th, w, a, load: a)
+    for s_name, shaft in machine.shafts.items():
+        r, sg = ratio[s_name], sense[s_name]
+        if shaft.unbalance > 0:
+            u, phase = shaft.unbalance, rng.uniform(0, 2 * np.pi)
+            for d, c, q in (("x", np.cos, np.sin), ("y", np.sin, lambda x: -np.cos(x))):
+                # F = u (phi'^2 [cos, sin] - phi'' [-sin, cos]), phi = sg r theta + phase
+                add(f"unbalance.{s_name}.{d}", lever(model, machine, s_name, shaft.unbalance_position, d),
+                    lambda t, th, w, a, load, u=u, r=r, sg=sg, p=phase, c=c, q=q:
+                    u * ((r * w) ** 2 * c(sg * r * th + p) + sg * r * a * q(sg * r * th + p)))
+        if shaft.misalignment_force > 0:
+            f, phase, beta = shaft.misalignment_force, rng.uniform(0, 2 * np.pi), rng.uniform(0, 2 * np.pi)
+            for d, proj in (("x", math.cos(beta)), ("y", math.sin(beta))):
+                add(f"misalignment.{s_name}.{d}", proj * lever(model, machine, s_name, shaft.misalignment_position, d),
+                    lambda t, th, w, a, load, f=f, r=r, p=phase: f * np.cos(2 * r * th + p))
+    motor = machine.motor
+    if motor is not None:
+        from .lpm import rotor_lines
+
+        m_shaft = rotor_lines(machine)[machine.torsion.motor]
+        r, two_fl = ratio[m_shaft], 2 * motor.line_frequency
+        radial = lever(model, machine, m_shaft, motor.position, "y")
+        p1, p2, p3 = rng.uniform(0, 2 * np.pi, 3)
+        add("motor.radial", radial,
+            lambda t, th, w, a, load: (motor.magnetic_pull * np.cos(2 * np.pi * two_fl * t + p1)
+                                 + motor.bar_pass_force * np.cos(motor.rotor_bars * r * th + p2)))
+        torque = np.zeros(len(model.dofs))
+        torque[model.index(f"{machine.torsion.motor}.theta")] = 1.0
+        add("motor.torque", torque * motor.torque_ripple,
+            lambda t, th, w, a, load: load * np.cos(2 * np.pi * two_fl * t + p3))
+    n_det = len(cols)
+    background = None
+    if machine.background.force_density > 0:
+        for b in machine.bearings:
+            for d in "xy":
+                v = np.zeros(len(model.dofs))
+                v[model.index(f"{b}.pedestal.{d}")] = 1.0
+                cols.append(v)
+                names.append(f"background.{b}.{d}")
+        background = WhiteForce(machine.background.force_density, fs, len(cols) - n_det, rng)
+    B = np.column_stack(cols) if cols else np.zeros((len(model.dofs), 0))
+    return Excitation(B, names, terms, background, n_det)
+
+
+class RandomWalk:
+    """Independent Gaussian random walks with per-step standard deviations ``step_std`` (one per
+    channel); consecutive blocks share their end points."""
+
+    def __init__(self, step_std: np.ndarray, rng: np.random.Generator):
+        self.std, self.rng = np.asarray(step_std, float), rng
+        self.last = np.zeros(len(self.std))
+
+    def block(self, n: int) -> np.ndarray:
+        out = np.empty((n, len(self.std)))
+        out[0] = self.last
+        out[1:] = self.last + np.cumsum(self.std * self.rng.standard_normal((n - 1, len(self.std))), axis=0)
+        self.last = out[-1]
+        return out
+
+
+class OrnsteinUhlenbeck:
+    """Stationary Gaussian processes of standard deviations ``std`` and correlation times ``tau``
+    (s), sampled every ``h`` s (exact discretisation ``x' = a x + sqrt(1 - a^2) std w``,
+    ``a = exp(-h / tau)``); consecutive blocks share their end points."""
+
+    def __init__(self, std: np.ndarray, tau: np.ndarray, h: float, rng: np.random.Generator):
+        self.std, self.a, self.rng = np.asarray(std, float), np.exp(-h / np.asarray(tau, float)), rng
+        self.last = self.std * rng.standard_normal(len(self.std))
+
+    def block(self, n: int) -> np.ndarray:
+        out = np.empty((n, len(self.std)))
+        out[0] = self.last
+        w = np.sqrt(1 - self.a**2) * self.std * self.rng.standard_normal((n - 1, len(self.std)))
+        for c, a in enumerate(self.a):  # x_k = a x_{k-1} + w_k, from x_0 = last
+            out[1:, c], _ = lfilter([1.0], [1.0, -a], w[:, c], zi=[a * self.last[c]])
+        self.last = out[-1]
+        return out
+
+
+def cage_wander_step(slip: float, n_balls: int, cage_speed: float, h: float) -> float:
+    """Per-step standard deviation (rad) of the cage phase's random walk for which ball-pass intervals
+    (of the cage turning ``2 pi / n_balls`` at ``cage_speed`` rad/s) jitter by the fraction ``slip``:
+    diffusion ``D = slip^2 (2 pi / n_balls) cage_speed`` (variance ``(slip 2 pi / n_balls)^2`` per
+    interval, accumulating: Antoni & Randall's cumulative slip)."""
+    return slip * math.sqrt(2 * np.pi / n_balls * cage_speed * h)
+
+
+def contact_share(offset: np.ndarray, half_width: float, defect_width: float) -> np.ndarray:
+    """Share of a ball defect of ``defect_width`` (m) that lies inside a contact band of
+    ``half_width`` when its centre is ``offset`` (m) off the contact track: overlap over the
+    narrower of the two."""
+    lo = np.maximum(-half_width, offset - defect_width / 2)
+    hi = np.minimum(half_width, offset + defect_width / 2)
+    return np.clip((hi - lo) / max(min(2 * half_width, defect_width), 1e-12), 0.0, 1.0)

@@ -14,6 +14,14 @@ def rel_rms(a, ref, axis=0):
     return np.sqrt(np.mean((a - ref) ** 2, axis=axis) / np.mean(ref**2, axis=axis))
 
 
+def steady(name: str) -> dict:
+    """Overrides of machine ``name`` that the reference follows exactly: no random background force
+    and no cage wander (its deterministic excitations, surfaces and defects stay)."""
+    from datagen.machines.load import load_machine
+
+    return {"background.force_density": 0, **{f"bearings.{b}.slip": 0 for b in load_machine(name).bearings}}
+
+
 def shaft_senses(machine) -> dict[str, float]:
     """+1 for the motor's shaft, alternating across each external mesh."""
     gear_shaft = {g: gear.shaft for g, gear in machine.gears.items()}
@@ -37,9 +45,10 @@ class Reference:
     turning backwards are evaluated in the frame mirrored about y (their x row of ``G`` changes sign),
     the frame of the force model's ball angles. The nonlinear forces follow the documented physics
     (:mod:`datagen.sim.bearing`): normal approach ``(n.d - c_r) cos(alpha) - defect depth``, radial
-    force ``K cos(alpha) max(., 0)^1.5 n`` per ball; a ball takes its k-th slip draw once the cage has
-    passed its k-th threshold ``next_thr + 2 pi (k - 1)`` (stateless, so the solver may evaluate any
-    time); the mesh force ``max(k delta + c v, 0)`` in contact (``delta = G q - e``), 0 inside the
+    force ``K cos(alpha) max(., 0)^1.5 n`` per ball, the approach reduced by the ball's size deficit
+    and the outer and inner race surfaces under it (interpolated on their tables, the inner one turning
+    with the ring); the external forces of the simulator's excitation at time ``t`` (deterministic
+    ones only); no cage wander (slip 0) and race defects or ball defects always in contact; the mesh force ``max(k delta + c v, 0)`` in contact (``delta = G q - e``), 0 inside the
     backlash, ``min(k (delta + b) + c v, 0)`` on the back flank.
 
     Initial state ``q_s``: the unique solution of ``K q = F + G^T f_s`` together with ``G q = xi_s``
@@ -66,8 +75,11 @@ class Reference:
         self.static_residual = max(np.linalg.norm(self.K @ self.q_s - rhs[:len(self.K)]) / np.linalg.norm(rhs[:len(self.K)]),
                                    np.linalg.norm(self.G @ self.q_s - fm.xi_s) / np.linalg.norm(fm.xi_s))
         self.sensor_rows = d["sensor_rows"]
+        self.excitation, self.kinematics = d["excitation"], d["kinematics"]
+        if self.excitation._background is not None:
+            raise ValueError("the reference takes deterministic forces only: set background.force_density to 0")
         self.M_inv = np.diag(1.0 / self.M) if self.M.ndim == 1 else np.linalg.inv(self.M)
-        self.omega = TWO_PI * machine.operating.speed_hz
+        self.omega = TWO_PI * rec.labels["speed_hz"]  # the loaded motor's speed
         t = d["t_internal"]
         self.t0 = t[0] - (t[1] - t[0])  # the integration starts one step before the first sample
 
@@ -77,9 +89,12 @@ class Reference:
         for b in range(self.n_b):
             nj = fm.n_j[b]
             phi_c = fm.cage0[b] + fm.cage_rate[b] * th
-            thr = fm.next_thr[b, :nj]
-            rev = np.where(phi_c >= thr, np.floor((phi_c - thr) / TWO_PI).astype(int) + 1, 0)
-            ang = phi_c + fm.base_off[b, :nj] + fm.slip[b, rev, np.arange(nj)]
+            ang = phi_c + fm.ball_off[b, :nj]
+            n_sf = fm.surf_outer.shape[1]
+            grid = np.arange(n_sf + 1) * TWO_PI / n_sf
+            surface = (np.interp(ang % TWO_PI, grid, np.append(fm.surf_outer[b], fm.surf_outer[b, 0]))
+                       + np.interp((ang - fm.ring_rate[b] * th) % TWO_PI, grid,
+                                   np.append(fm.surf_inner[b], fm.surf_inner[b, 0])))
             depth = np.zeros(nj)
             for dd in np.flatnonzero(fm.d_bearing == b):
                 extent, table = fm.d_extent[dd], fm.d_table[dd]
@@ -98,7 +113,8 @@ class Reference:
                     depth[js[inside]] += np.interp(rel[inside], grid, table)
             ca = fm.cos_alpha[b]
             c, s = np.cos(ang), np.sin(ang)
-            delta = np.maximum((xi[2 * b] * c + xi[2 * b + 1] * s - fm.clearance[b]) * ca - depth, 0.0)
+            delta = np.maximum((xi[2 * b] * c + xi[2 * b + 1] * s - fm.clearance[b] - fm.ball_gap[b, :nj] - surface) * ca
+                               - depth, 0.0)
             Q = fm.hertz[b] * delta**1.5
             out[2 * b], out[2 * b + 1] = -ca * (Q @ c), -ca * (Q @ s)
         v = self.G[2 * self.n_b:] @ qd
@@ -116,7 +132,10 @@ class Reference:
 
     def accel(self, t, q, qd):
         th = self.omega * (t - self.t0)
-        return self.M_inv @ (self.F - self.C @ qd - self.K @ q + self.G.T @ self.forces(q, qd, th))
+        exc, kin = self.excitation, self.kinematics
+        tt = np.array([t])
+        f = self.F + exc.B @ exc.values(tt, kin, kin.angle(tt))[0]
+        return self.M_inv @ (f - self.C @ qd - self.K @ q + self.G.T @ self.forces(q, qd, th))
 
     def solve(self, t_eval, max_step=np.inf, rtol=1e-9, atol_scale=1.0):
         """Sensor accelerations and nonlinear forces at ``t_eval``; ``atol_scale`` scales the absolute

@@ -26,7 +26,7 @@ from datagen.machines.load import load_machine
 from datagen.sim import integrate
 from datagen.sim.scenario import LoadProfile, SpeedProfile
 from datagen.sim.simulate import Settings, SimulationError, default_scenario, simulate
-from reference_model import Reference, rel_rms
+from reference_model import Reference, rel_rms, steady
 
 TWO_PI = 2.0 * np.pi
 
@@ -148,7 +148,7 @@ def test_first_order_hold_is_exact_for_a_ramp_whatever_the_step():
 
 def _same_force_model(a, b):
     """The same random draws and kinematics (the steep-defect marks depend on the step by design)."""
-    return all(np.array_equal(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a) if f.name != "d_steep")
+    return all(np.array_equal(getattr(a, f), getattr(b, f)) for f in a._fields if f != "d_steep")
 
 
 def test_reference_bearing_rig_outer_race():
@@ -158,7 +158,8 @@ def test_reference_bearing_rig_outer_race():
     recs = {}
     for ovs in (4, 8):
         machine, _, recs[ovs] = run("bearing_rig", "bearing_outer_race", 0.01, seed=1, record_forces=True,
-                                    settle_s=0.0, oversampling=ovs)
+                                    settle_s=0.0, oversampling=ovs,
+                                    overrides={**steady("bearing_rig"), "operating.radial_load_n": 1000})
     d4, d8 = recs[4].diagnostics, recs[8].diagnostics
     assert _same_force_model(d4["force_model"], d8["force_model"])
     t4, t8 = d4["t_internal"], d8["t_internal"]
@@ -176,14 +177,19 @@ def test_reference_bearing_rig_outer_race():
     static = -d4["force_model"].f_s
     ferr = rel_rms(f4 - static, -frc[1::2] - static)  # fluctuating part: 4.6-5.2e-4 measured
     assert np.all(ferr < 2e-3), ferr
-    # static reactions: 1000 N at midspan shared by the two bearings
-    np.testing.assert_allclose(d4["operating_point"].bearing_force, [[0, -500], [0, -500]], atol=1e-9)
+    # static reactions: 1000 N and the rotor's weight at midspan shared by the two bearings
+    shaft = machine.shafts["rotor"]
+    mass = shaft.material.density * np.pi * shaft.diameter**2 / 4 * shaft.length + shaft.rotor_mass + sum(
+        b.inner_ring_mass for b in machine.bearings.values())
+    half = (1000 + 9.80665 * mass) / 2
+    np.testing.assert_allclose(d4["operating_point"].bearing_force, [[0, -half], [0, -half]], atol=1e-9)
 
 
 def test_reference_gearbox_healthy():
     """34 DOF with the gear mesh (backlash law, time-varying stiffness, mesh damping), two sensors,
     0.01 s after the 5.3 ms lead-in: relative rms error 3.9e-3 (resonator) and 7.8e-4 (casing)."""
-    machine, sc, rec = run("unsw_spur_gearbox", "healthy", 0.01, seed=1, record_forces=True, settle_s=0.0)
+    machine, sc, rec = run("unsw_spur_gearbox", "healthy", 0.01, seed=1, record_forces=True, settle_s=0.0,
+                           overrides=steady("unsw_spur_gearbox"))
     d = rec.diagnostics
     ref = Reference(machine, rec)
     assert ref.static_residual < 1e-10
@@ -219,7 +225,8 @@ def test_first_step_bearing_force_matches_documented_law(angle):
     """After one step from the static state the kernel's bearing force equals the documented Hertz law
     at the static displacement and the cage angle of that step (the deviation is O(h^2) small)."""
     machine, _, rec = run("bearing_rig", "healthy", 0.002, seed=3, record_forces=True, settle_s=0.0,
-                          overrides={"bearings.de.contact_angle": angle, "bearings.nde.contact_angle": angle})
+                          overrides={**steady("bearing_rig"), "bearings.de.contact_angle": angle,
+                                     "bearings.nde.contact_angle": angle})
     d = rec.diagnostics
     ref = Reference(machine, rec)
     t1 = d["t_internal"][0]
@@ -288,8 +295,10 @@ def test_output_matches_internal_signal(ovs):
     """Regression (the anti-alias FIR once carried a gain of ``oversampling`` and the output ran one
     internal step ahead of ``t_out``): output sample k is the internal signal at ``t_out[k]``,
     low-passed, at unit gain; one internal step later it fits clearly worse."""
+    rigid = {"sensors.de_accel.path.n_modes": 0, "sensors.de_accel.mount_frequency": None,
+             "sensors.de_accel.highpass": 0, "sensors.de_accel.noise_floor": 0}  # the decimation alone
     _, _, rec = run("bearing_rig", "bearing_outer_race", 0.2, seed=3, record_forces=True, oversampling=ovs,
-                    passband=0.45)
+                    passband=0.45, overrides=rigid)
     d = rec.diagnostics
     t, a = d["t_internal"], d["accel_internal"][:, 0]
     y = rec.primary
@@ -347,19 +356,26 @@ def test_all_outputs_finite(name, fault, fields, profile):
 
 
 @pytest.mark.parametrize("overrides, fault", [
-    ({"bearings.de.hertz_constant": 1e15, "operating.fs_out": 34000}, "bearing_outer_race"),
-    ({"bearings.de.hertz_constant": 1e15}, "healthy"),
+    ({"bearings.de.hertz_constant": 1e15, "bearings.de.radial_clearance": "5 um", "operating.radial_load_n": 1000,
+      "shafts.rotor.rotor_mass": 0,
+      "operating.fs_out": 34000},
+     "bearing_outer_race"),
+    ({"bearings.de.hertz_constant": 1e15, "bearings.de.radial_clearance": "5 um", "operating.radial_load_n": 1000,
+      "shafts.rotor.rotor_mass": 0},
+     "healthy"),
 ])
 def test_too_stiff_contacts_raise_simulation_error(overrides, fault):
     """Explicit nonlinear forces: a contact stiffness far above the step's stability limit diverges
     (at the first contact, 4e292 m/s^2 measured) and is reported, not returned as garbage."""
     machine = load_machine("bearing_rig", overrides)
+    fixed = Settings(oversampling=4)  # a step chosen for the physical contact, not for this one
     with pytest.raises(SimulationError, match=r"integration diverged at t = .* too stiff for the step h"):
-        simulate(machine, default_scenario(machine, fault), 0.2, 0)
+        simulate(machine, default_scenario(machine, fault), 0.2, 0, fixed)
     # control: the same rate with the physical contact constant runs
     control = load_machine("bearing_rig", {k: v for k, v in overrides.items() if "hertz" not in k})
-    rec = simulate(control, default_scenario(control, fault), 0.2, 0)
+    rec = simulate(control, default_scenario(control, fault), 0.2, 0, fixed)
     assert np.all(np.isfinite(rec.primary))
+
 
 
 def test_deterministic_in_seed():
@@ -375,7 +391,7 @@ def test_deterministic_in_seed():
     assert np.array_equal(a.diagnostics["accel_internal"], b.diagnostics["accel_internal"])
     assert np.array_equal(a.tacho, b.tacho)
     assert _same_force_model(a.diagnostics["force_model"], b.diagnostics["force_model"])
-    assert not np.array_equal(a.diagnostics["force_model"].slip, c.diagnostics["force_model"].slip)
+    assert not np.array_equal(a.diagnostics["force_model"].cage0, c.diagnostics["force_model"].cage0)
     # noise: the difference from a run without sensor noise, same seed (the dynamics are identical)
     quiet = load_machine("unsw_spur_gearbox", {f"sensors.{s}.noise_floor": 0.0 for s in machine.sensors})
     noise = {}
@@ -392,7 +408,8 @@ def test_deterministic_in_seed():
 def test_reference_radau_bearing_rig():
     """The same comparison with an implicit solver: scipy's Radau (rtol 1e-8) on 5 ms of the bearing
     rig with an outer-race spall agrees with the compiled loop within 1 % relative rms."""
-    machine, _, rec = run("bearing_rig", "bearing_outer_race", 0.005, seed=1, record_forces=True, settle_s=0.0)
+    machine, _, rec = run("bearing_rig", "bearing_outer_race", 0.005, seed=1, record_forces=True, settle_s=0.0,
+                          overrides=steady("bearing_rig"))
     d = rec.diagnostics
     ref = Reference(machine, rec)
     t = d["t_internal"]

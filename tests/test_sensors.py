@@ -3,7 +3,8 @@ phase) and rejects the band above the output Nyquist frequency; tacho edges fall
 import numpy as np
 import pytest
 
-from datagen.sim.sensors import Decimator, antialias_filter, sensor_noise, tacho_pulses
+from datagen.machines.schema import Sensor, TransferPath
+from datagen.sim.sensors import Decimator, PathFilter, acquire, antialias_filter, tacho_pulses
 
 FS_OUT, Q = 48e3, 4
 
@@ -52,12 +53,84 @@ def test_tacho_edges_at_each_revolution():
     assert np.allclose(edges, expected, atol=0.05 / fs)
 
 
-def test_sensor_noise_power():
+def test_acquire_adds_an_absolute_floor_and_quantises():
     rng = np.random.default_rng(1)
-    y = np.sin(np.linspace(0, 1000, 200000))
-    n = sensor_noise(y, 0.0, 10.0, rng)
-    assert np.var(n) == pytest.approx(np.var(y) / 10, rel=0.02)
-    assert np.std(sensor_noise(y, 0.2, None, rng)) == pytest.approx(0.2, rel=0.02)
+    quiet, loud = np.zeros(200000), 5.0 * np.sin(np.linspace(0, 1000, 200000))
+    sensor = Sensor("de.pedestal", noise_floor=0.2)
+    # the floor is the same whatever the signal: no cue of the signal's power in the noise
+    for y in (quiet, loud):
+        assert np.std(acquire(y, sensor, 48e3, rng) - y) == pytest.approx(0.2, rel=0.02)
+    adc = Sensor("de.pedestal", noise_floor=0.0, adc_bits=8, adc_range=4.0)
+    q = acquire(loud, adc, 48e3, rng)
+    lsb = 8.0 / 256
+    assert np.allclose(q / lsb, np.round(q / lsb)) and q.max() == 4.0  # on the grid, clipped at full scale
+    inside = np.abs(loud) < 3.9
+    assert np.max(np.abs(q - loud)[inside]) <= lsb / 2 + 1e-12
+
+
+def test_icp_highpass_corner():
+    fs, fc = 2000.0, 2.0
+    t = np.arange(200000) / fs
+    sensor = Sensor("de.pedestal", noise_floor=0.0, highpass=fc)
+    for f, gain in ((fc, 1 / np.sqrt(2)), (50 * fc, 1.0)):
+        y = acquire(np.sin(2 * np.pi * f * t), sensor, fs, np.random.default_rng(0))
+        assert np.std(y[len(y) // 2:]) * np.sqrt(2) == pytest.approx(gain, rel=0.01)
+
+
+def _response(path, fs, freqs, n=2**16, cross=0.0):
+    """Steady-state gain of a PathFilter at each frequency (a tone through it, after its transient)."""
+    t = np.arange(n) / fs
+    out = []
+    for f in freqs:
+        x = np.sin(2 * np.pi * f * t)
+        y = path(x, cross * x)
+        basis = np.column_stack([x, np.cos(2 * np.pi * f * t)])[n // 2:]
+        out.append(np.hypot(*np.linalg.lstsq(basis, y[n // 2:], rcond=None)[0]))
+    return np.array(out)
+
+
+def test_path_mode_transmissibility_closed_form():
+    """One mode, no direct share: the base-excitation transmissibility |(2 zeta r i + 1) / (1 - r^2 + 2 zeta r i)|."""
+    fs, f_n, zeta = 192e3, 3000.0, 0.05
+    sensor = Sensor("de.pedestal", path=TransferPath(n_modes=1, f_min=f_n, f_max=f_n, damping_ratio=zeta,
+                                                      damping_spread=0.0, participation_spread=0.0, direct=0.0))
+    path = PathFilter(sensor, fs, np.random.default_rng(0))
+    freqs = np.array([300.0, 2000.0, 3000.0, 6000.0])
+    r = freqs / f_n
+    expected = np.abs((1 + 2j * zeta * r) / (1 - r**2 + 2j * zeta * r))
+    assert np.allclose(_response(path, fs, freqs), expected, rtol=0.01)
+    assert expected[2] > 9  # the resonance is there, about 1 / (2 zeta)
+
+
+def test_path_draws_per_recording_and_keeps_the_rigid_transmission():
+    fs = 192e3
+    sensor = Sensor("de.pedestal", path=TransferPath(n_modes=10, f_min=1e3, f_max=20e3, direct=0.3),
+                    mount_frequency=30e3)
+    a, b = PathFilter(sensor, fs, np.random.default_rng(1)), PathFilter(sensor, fs, np.random.default_rng(2))
+    assert not np.allclose(a.freqs, b.freqs)
+    assert np.all((a.freqs >= 1e3) & (a.freqs <= 20e3))
+    assert a.direct + a.shares.sum() == pytest.approx(1.0)
+    assert _response(a, fs, [20.0])[0] == pytest.approx(1.0, rel=1e-3)  # 1 well below every mode
+    gains = _response(a, fs, np.geomspace(1.2e3, 18e3, 40))
+    assert gains.max() > 3 * gains.min()  # resonances and antiresonances: no flat path
+    x = np.random.default_rng(3).standard_normal(5000)
+    first, again = (PathFilter(sensor, fs, np.random.default_rng(1)) for _ in range(2))
+    assert np.array_equal(first(x, 0 * x), again(x, 0 * x))  # deterministic in the seed
+
+
+def test_path_cross_coupling_mixes_the_perpendicular_motion():
+    fs = 192e3
+    path = TransferPath(n_modes=4, f_min=2e3, f_max=2e3, damping_spread=0.0, direct=0.0, cross_coupling=1.0)
+    p = PathFilter(Sensor("de.pedestal", path=path), fs, np.random.default_rng(4))
+    n = 2**15
+    x = np.sin(2 * np.pi * 2e3 * np.arange(n) / fs)
+    y = p(np.zeros(n), x)  # motion across the sensor axis only
+    zeta = 0.03  # at resonance the transmissibility is sqrt(1 + 4 zeta^2) / (2 zeta)
+    expected = np.sqrt(1 + 4 * zeta**2) / (2 * zeta) * abs(np.sum(p.shares * np.sin(p.angles)))
+    assert np.std(y[n // 2:]) * np.sqrt(2) == pytest.approx(expected, rel=0.02)
+    no_cross = PathFilter(Sensor("de.pedestal", path=TransferPath(n_modes=4, f_min=2e3, f_max=2e3, direct=0.0)),
+                          fs, np.random.default_rng(4))
+    assert np.max(np.abs(no_cross(np.zeros(n), x))) == 0.0
 
 
 @pytest.mark.parametrize("exponent", [0.0, 1.0, 2.0])

@@ -81,11 +81,11 @@ class Surface:
     """Distributed surface deviations of a healthy bearing: race waviness (orders 2 to ``waviness_orders``,
     amplitude falling as 1/order), contact-filtered race roughness, and ball diameter variation."""
 
-    waviness: float = 0.05e-6  # m rms of each race's waviness
+    waviness: float = 0.0  # m rms of each race's waviness
     waviness_orders: int = 30
-    roughness: float = 0.05e-6  # m rms of each race's roughness after contact filtering
-    correlation_length: float = 0.3e-3  # m along the race (about the contact length)
-    ball_size_spread: float = 0.1e-6  # m, std of the ball diameter deviation
+    roughness: float = 0.0  # m rms of each race's roughness as the contact and the oil film pass it on
+    correlation_length: float = 0.1e-3  # m along the race (about the contact length)
+    ball_size_spread: float = 0.0  # m, std of the ball diameter deviation
 
 
 @dataclass(frozen=True)

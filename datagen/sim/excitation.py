@@ -25,6 +25,9 @@ from ..machines.schema import Machine
 from .scenario import LoadProfile, SpeedProfile
 from .timing import SpeedProfiles
 
+BACKGROUND_CLOCK = 100e3  # Hz: the structural background is white to 50 kHz
+PROCESS_CLOCK = 20e3  # Hz: the clock of the slow random processes (cage wander, ball-defect latitude)
+
 def loaded_speed(machine: Machine, speed: SpeedProfile, load: LoadProfile) -> SpeedProfile:
     """The shaft speed under load: an induction motor's speed falls with its torque,
     ``f = f_0 (1 - drop T / T_rated)`` (linear torque-slip law below rated torque); ``speed`` is the
@@ -63,7 +66,7 @@ class Excitation:
     B: np.ndarray
     names: list[str]
     _terms: list  # per channel: a function of (t, theta, theta', theta'', load torque) -> amplitude
-    _background: "WhiteForce | None"
+    _background: "OnClock | None"
     _n_det: int  # channels before the background ones
 
     def values(self, t: np.ndarray, kin: SpeedProfiles, theta: np.ndarray) -> np.ndarray:
@@ -72,7 +75,7 @@ class Excitation:
         for c, term in enumerate(self._terms):
             out[:, c] = term(t, theta, rate, acc, load)
         if self._background is not None:
-            out[:, self._n_det:] = self._background.block(len(t))
+            out[:, self._n_det:] = self._background.block(t)
         return out
 
 
@@ -92,10 +95,12 @@ class WhiteForce:
         return out
 
 
-def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float, fs: float,
+def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float, t0: float,
                rng: np.random.Generator) -> Excitation:
     """The external forces of ``machine`` (``model`` its assembled model, ``sense`` the sense of rotation
-    of each shaft, ``load_nm`` the mean load torque, ``fs`` the internal rate); phases drawn from ``rng``."""
+    of each shaft, ``load_nm`` the mean load torque, ``t0`` the start of the integration); phases and
+    the background drawn from ``rng``. The background is white up to half :data:`BACKGROUND_CLOCK`
+    whatever the integration step."""
     cols, names, terms = [], [], []
     ratio = model.line_ratio
 
@@ -145,7 +150,8 @@ def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float,
                 v[model.index(f"{b}.pedestal.{d}")] = 1.0
                 cols.append(v)
                 names.append(f"background.{b}.{d}")
-        background = WhiteForce(machine.background.force_density, fs, len(cols) - n_det, rng)
+        background = OnClock(WhiteForce(machine.background.force_density, BACKGROUND_CLOCK, len(cols) - n_det, rng),
+                             BACKGROUND_CLOCK, t0)
     B = np.column_stack(cols) if cols else np.zeros((len(model.dofs), 0))
     return Excitation(B, names, terms, background, n_det)
 
@@ -200,3 +206,26 @@ def contact_share(offset: np.ndarray, half_width: float, defect_width: float) ->
     lo = np.maximum(-half_width, offset - defect_width / 2)
     hi = np.minimum(half_width, offset + defect_width / 2)
     return np.clip((hi - lo) / max(min(2 * half_width, defect_width), 1e-12), 0.0, 1.0)
+
+
+class OnClock:
+    """A random process (``block(n)`` giving ``n`` values that start with the last one given) sampled
+    on a fixed clock of ``rate`` Hz from ``t0`` and interpolated linearly to the times asked for, so
+    that its realisation does not depend on the integration step."""
+
+    def __init__(self, process, rate: float, t0: float):
+        self.process, self.rate, self.t0 = process, rate, t0
+        self.k0, self.values = 0, process.block(1)  # grid values from grid index k0 on
+
+    def block(self, t: np.ndarray) -> np.ndarray:
+        x = (t - self.t0) * self.rate - self.k0
+        have = len(self.values)
+        need = int(np.floor(x[-1])) + 2
+        if need > have:
+            self.values = np.concatenate([self.values, self.process.block(need - have + 1)[1:]])
+        i = np.clip(np.floor(x).astype(np.int64), 0, len(self.values) - 2)
+        f = (x - i)[:, None]
+        out = self.values[i] * (1.0 - f) + self.values[i + 1] * f
+        drop = max(int(i[0]), 0)  # the grid before this block is not needed again
+        self.values, self.k0 = self.values[drop:], self.k0 + drop
+        return out

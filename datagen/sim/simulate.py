@@ -24,7 +24,8 @@ import numpy as np
 from ..machines.schema import Machine
 from . import bearing as brg
 from .gear_mesh import mesh_stiffness
-from .excitation import OrnsteinUhlenbeck, RandomWalk, cage_wander_step, contact_share, excitation, loaded_speed
+from .excitation import (PROCESS_CLOCK, OnClock, OrnsteinUhlenbeck, RandomWalk, cage_wander_step, contact_share,
+                         excitation, loaded_speed)
 from .integrate import ForceModel, Inputs, State, initial_forces, modal_arrays, modal_system, new_state, run_block
 from .sensors import Decimator, PathFilter, acquire, antialias_filter, tacho_pulses
 from ..fe.frf import force_response
@@ -61,6 +62,7 @@ class Settings:
 
 FIDELITIES = ("lpm", "cms")
 VIRTUAL_SENSORS = ("recovery", "impulse_response")
+_PAD = 256  # output samples simulated beyond both ends for the filter edges
 _SURFACE_POINTS = 8192  # race surface table per turn
 _WANDER_TURNS = 4.0  # correlation time of a ball defect's latitude, in spin turns
 
@@ -122,32 +124,32 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     fs = fs_out * ovs
     h = 1.0 / fs
 
+    pad = _PAD * ovs  # internal samples beyond both ends for the filter edges
+    n_settle = int(round(settings.settle_s * fs)) + pad
+    n_out = int(round(duration_s * fs_out))
+    n_total = n_settle + n_out * ovs + pad
+    t0 = -n_settle * h
+
     sense = _shaft_senses(machine)
     mirror = np.ones(n_g)
     mirror[0:2 * n_b:2] = [sense[b.shaft] for b in machine.bearings.values()]
     G = mirror[:, None] * model.G
     sensors = sensor_rows(machine, model) if structure is None else structure.sensors
-    n_s = sensors.shape[0]
-    if structure is None:  # and the cross-axis motion each sensor's path mixes in
-        sensors = np.vstack([sensors, cross_rows(machine, model)])
-    exc = excitation(machine, model, sense, scenario.load.load_nm, fs, rng_excitation)
+    n_s = sensors.shape[0]  # and the cross-axis motion each sensor's path mixes in (none from a cms sensor)
+    sensors = np.vstack([sensors, cross_rows(machine, model) if structure is None else np.zeros_like(sensors)])
+    exc = excitation(machine, model, sense, scenario.load.load_nm, t0, rng_excitation)
     impulse = None if structure is None else structure.impulse
     # Approach B also needs the bearings' relative velocities, for their contact damping force
     system = modal_system(model.M, op.K0, op.C0, np.column_stack([G.T, exc.B]), G, G[2 * n_b:], sensors, h,
                           G[:2 * n_b] if impulse is not None else None)
     md, P_ext, D_ext = modal_arrays(system, n_g, settings.refine_substeps)
 
-    pad = 4 * ovs * 64  # internal samples beyond both ends for the filter edges
-    n_settle = int(round(settings.settle_s * fs)) + pad
-    n_out = int(round(duration_s * fs_out))
-    n_total = n_settle + n_out * ovs + pad
-    t0 = -n_settle * h
 
     kin = SpeedProfiles(scenario.speed, scenario.load, duration_s)
     theta_0 = float(kin.angle(np.array([t0]))[0])
     step_angle = 2 * np.pi * _max_speed(scenario.speed) * h  # largest input shaft rotation in one step
-    fm, processes = _force_model(machine, scenario, op, mirror, hertz, tables, healthy, step_angle, h, settings.refine_depth,
-                                 rng_slip, rng_geometry, rng_phase, rng_surface)
+    fm, processes = _force_model(machine, scenario, op, mirror, hertz, tables, healthy, step_angle, t0,
+                                 settings.refine_depth, rng_slip, rng_geometry, rng_phase, rng_surface)
 
     block_out = np.empty((_BLOCK, system.S.shape[0]))
     internal = np.empty((n_total, n_s)) if settings.record_forces else None
@@ -170,7 +172,7 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     def inputs(t):
         theta = kin.angle(t)
         ext = exc.values(t, kin, theta)
-        return Inputs(theta - theta_0, ext @ P_ext.T, *(p.block(len(t)) for p in processes)), ext
+        return Inputs(theta - theta_0, ext @ P_ext.T, *(p.block(t) for p in processes)), ext
 
     initial_forces(md, fm, inputs(np.array([t0]))[0], st)
     for start in range(0, n_total, _BLOCK):
@@ -205,12 +207,13 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     ratio = model.line_ratio[machine.tacho_shaft]
     tacho = tacho_pulses(lambda tt: ratio * kin.angle(tt) / (2 * np.pi), np.arange(n_out) / fs_out, fs_out)
     diagnostics = {"mean_force": st.force_sum / n_total, "operating_point": op, "modal": system,
-                   "excitation": exc.names}
+                   "excitation_channels": exc.names}
     if settings.record_forces:
         diagnostics["forces"] = record
         diagnostics["accel_internal"] = internal
         diagnostics["t_internal"] = t0 + h * np.arange(1, n_total + 1)
         diagnostics["force_model"] = fm
+        diagnostics["excitation"], diagnostics["kinematics"] = exc, kin
         diagnostics["sensor_rows"] = sensors[:n_s]  # acceleration of each sensor = rows @ q''
     checks = {"fault_visibility": fault_visibility(st, fm, n_total), "signal_rms": float(np.sqrt(np.mean(clean**2)))}
     return Recording(fs_out, accel, tacho, labels(machine, scenario), _params(machine, scenario, op, tables, hertz,
@@ -276,11 +279,12 @@ def _gear_faults(scenario: Scenario, gear: str) -> tuple:
     return tuple(f for f in scenario.faults if isinstance(f, GearFault) and f.gear == gear)
 
 
-def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, healthy, step_angle, h, refine_depth,
+def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, healthy, step_angle, t0, refine_depth,
                  rng_slip, rng_geometry, rng_phase, rng_surface) -> tuple[ForceModel, list]:
     """Flat arrays of the bearing and mesh force model, in the mirrored bearing frames, with kinematics
     linear in the input shaft angle theta measured from the start of the integration; and the
-    random processes of its inputs (cage wander per bearing, contact share of each defect)."""
+    random processes of its inputs from ``t0`` on (cage wander per bearing, contact share of each
+    defect), on a clock of their own (:class:`~datagen.sim.excitation.OnClock`)."""
     ratios = op.model.line_ratio
     bearings = list(machine.bearings.values())
     names = list(machine.bearings)
@@ -299,8 +303,9 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
     speed = 2 * np.pi * _max_speed(scenario.speed)
     cage_rate = np.array([brg.cage_ratio(b) * (1.0 - b.cage_slip) * ratios[b.shaft] for b in bearings])
     cage0 = rng_phase.uniform(0, 2 * np.pi, n_b)
-    wander = RandomWalk([cage_wander_step(b.slip, b.n_balls, r * speed, h) for b, r in zip(bearings, cage_rate)],
-                        rng_slip)
+    h = 1.0 / PROCESS_CLOCK
+    wander = OnClock(RandomWalk([cage_wander_step(b.slip, b.n_balls, r * speed, h)
+                                 for b, r in zip(bearings, cage_rate)], rng_slip), PROCESS_CLOCK, t0)
     load_angle = np.array([math.atan2(f[1], mirror[2 * i] * f[0]) if math.hypot(*f) > 0 else -math.pi / 2
                            for i, f in enumerate(op.bearing_force)])
 
@@ -326,8 +331,8 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
             d_rate[k] = ratios[b.shaft] if kind == 1 else 0.0
             half_widths.append(None)
         widths.append(f.size if f.width is None else f.width)
-    gain = DefectContact(half_widths, widths, OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry)
-                         if wander_std else None)
+    gain = DefectContact(half_widths, widths, OnClock(OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry),
+                                                      PROCESS_CLOCK, t0) if wander_std else None)
     faulty_b = [names.index(f.bearing) for f in defects]
     kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
     rel_rate = np.where(kinds == 2, d_rate, np.abs(d_rate - cage_rate[faulty_b])) if defects else np.zeros(0)
@@ -372,9 +377,9 @@ class DefectContact:
     def __init__(self, half_widths, widths, latitude):
         self.half_widths, self.widths, self.latitude = half_widths, widths, latitude
 
-    def block(self, n: int) -> np.ndarray:
-        out = np.ones((n, len(self.widths), 2))
-        lat = self.latitude.block(n) if self.latitude is not None else None
+    def block(self, t: np.ndarray) -> np.ndarray:
+        out = np.ones((len(t), len(self.widths), 2))
+        lat = self.latitude.block(t) if self.latitude is not None else None
         c = 0
         for d, (a, w) in enumerate(zip(self.half_widths, self.widths)):
             if a is not None:

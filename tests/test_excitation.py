@@ -1,0 +1,115 @@
+"""Healthy-machine excitations, slip and ball-defect contact against closed forms and the linearised model."""
+import numpy as np
+import pytest
+
+from datagen.machines.load import load_machine
+from datagen.sim.excitation import (OrnsteinUhlenbeck, RandomWalk, cage_wander_step, contact_share, lever,
+                                    loaded_speed)
+from datagen.sim.scenario import LoadProfile, SpeedProfile
+from datagen.sim.simulate import default_scenario, sensor_rows, simulate
+
+BEARINGS = ("de", "nde")
+SILENT = {  # the bearing rig with every excitation off and a rigid, noiseless measurement chain
+    "background.force_density": 0, "motor.magnetic_pull": 0, "motor.bar_pass_force": 0, "motor.torque_ripple": 0,
+    "motor.rated_speed_drop": 0, "shafts.rotor.unbalance": 0, "shafts.rotor.misalignment_force": 0,
+    "sensors.de_accel.path.n_modes": 0, "sensors.de_accel.mount_frequency": None, "sensors.de_accel.highpass": 0,
+    "sensors.de_accel.noise_floor": 0, "sensors.de_accel.adc_bits": 0, "operating.speed_hz": 30,
+    **{f"bearings.{b}.surface.{k}": 0 for b in BEARINGS for k in ("waviness", "roughness", "ball_size_spread")},
+    **{f"bearings.{b}.{k}": 0 for b in BEARINGS for k in ("slip", "cage_slip")},
+}
+
+
+def rig(**overrides):
+    return load_machine("bearing_rig", {**SILENT, **overrides})
+
+
+def line(x, fs, f):
+    """Amplitude of the tone at ``f`` in ``x`` (least squares on sin and cos)."""
+    t = np.arange(len(x)) / fs
+    basis = np.column_stack([np.sin(2 * np.pi * f * t), np.cos(2 * np.pi * f * t)])
+    return float(np.hypot(*np.linalg.lstsq(basis, x, rcond=None)[0]))
+
+
+def linear_response(rec, machine, force, omega):
+    """Sensor acceleration amplitude of the linearised model under a harmonic force vector (complex)."""
+    op = rec.diagnostics["operating_point"]
+    M = np.diag(op.model.M) if op.model.M.ndim == 1 else op.model.M
+    q = np.linalg.solve(op.K0 - omega**2 * M + 1j * omega * op.C0, force)
+    return float(abs(omega**2 * (sensor_rows(machine, op.model)[0] @ q)))
+
+
+def test_unbalance_1x_matches_the_linearised_model():
+    u = 500e-6  # kg m
+    m = rig(**{"shafts.rotor.unbalance": u})
+    rec = simulate(m, default_scenario(m), 1.0, seed=2)
+    op = rec.diagnostics["operating_point"]
+    w = 2 * np.pi * 30.0
+    # a force of u w^2 turning with the shaft: [cos, sin] = Re((1, -i) e^{i w t})
+    fx, fy = (lever(op.model, m, "rotor", None, d) for d in "xy")
+    expected = linear_response(rec, m, u * w**2 * (fx - 1j * fy), w)
+    assert line(rec.primary, rec.fs, 30.0) == pytest.approx(expected, rel=0.02)
+    quiet = simulate(rig(), default_scenario(rig()), 1.0, seed=2)
+    assert line(quiet.primary, quiet.fs, 30.0) < 1e-3 * expected  # the line is the unbalance's
+
+
+def test_magnetic_pull_at_twice_line_frequency_matches_the_linearised_model():
+    pull = 20.0
+    m = rig(**{"motor.magnetic_pull": pull})
+    rec = simulate(m, default_scenario(m), 1.0, seed=3)
+    op = rec.diagnostics["operating_point"]
+    w = 2 * np.pi * 120.0
+    expected = linear_response(rec, m, pull * lever(op.model, m, "rotor", None, "y").astype(complex), w)
+    assert line(rec.primary, rec.fs, 120.0) == pytest.approx(expected, rel=0.02)
+
+
+def test_roughness_excites_a_broadband_response_in_proportion_to_its_rms():
+    """Linear in the surface amplitude: twice the roughness, four times the power in every band."""
+    from scipy.signal import welch
+
+    def band_power(rough):
+        m = rig(**{f"bearings.{b}.surface.roughness": rough for b in BEARINGS})
+        rec = simulate(m, default_scenario(m), 0.5, seed=4)
+        f, p = welch(rec.primary, rec.fs, nperseg=2048)
+        return np.array([p[(f > lo) & (f < hi)].sum() for lo, hi in ((200, 1e3), (1e3, 3e3))])
+
+    none, small, double = band_power(0.0), band_power(1e-9), band_power(2e-9)
+    assert np.all(small > 100 * none)  # broadband, where the silent machine has nothing
+    assert double / small == pytest.approx([4.0, 4.0], rel=0.1)
+
+
+def test_motor_speed_falls_with_load_and_load_changes_the_signal():
+    m = load_machine("bearing_rig")
+    speed = loaded_speed(m, SpeedProfile(1797 / 60), LoadProfile(12.4))
+    assert speed.speed_hz * 60 == pytest.approx(1730, abs=1)  # the CWRU motor at 3 hp
+    a, b = (simulate(mm, default_scenario(mm), 0.2, seed=1)
+            for mm in (load_machine("bearing_rig", {"operating.load_nm": t}) for t in (0.5, 12.4)))
+    assert b.labels["speed_hz"] < a.labels["speed_hz"]
+    assert np.max(np.abs(a.primary - b.primary)) > 0.1 * np.std(a.primary)
+    with pytest.raises(ValueError, match="load.load_nm"):
+        loaded_speed(m, SpeedProfile(30.0), LoadProfile(1e4))
+
+
+def test_cage_random_walk_gives_the_stated_ball_pass_jitter():
+    """Cumulative slip: the intervals between ball passes jitter by ``slip`` of their length."""
+    slip, n_balls, cage_speed, h = 0.015, 9, 75.0, 1e-5
+    walk = RandomWalk([cage_wander_step(slip, n_balls, cage_speed, h)], np.random.default_rng(0))
+    phase = np.concatenate([walk.block(100001)[:, 0], walk.block(100001)[1:, 0]])
+    pitch_steps = int(round(2 * np.pi / n_balls / cage_speed / h))  # steps per ball pass
+    d = phase[pitch_steps::pitch_steps] - phase[:-pitch_steps:pitch_steps]
+    assert np.std(d) / (2 * np.pi / n_balls) == pytest.approx(slip, rel=0.1)
+    # blocks join without a jump: consecutive blocks share their end points
+    w2 = RandomWalk([1.0], np.random.default_rng(0))
+    a, b = w2.block(10), w2.block(10)
+    assert a[-1, 0] == b[0, 0]
+
+
+def test_ball_defect_contact_share_and_wander_statistics():
+    assert contact_share(np.array([0.0]), 0.5e-3, 0.2e-3)[0] == 1.0  # on the track
+    assert contact_share(np.array([1e-3]), 0.5e-3, 0.2e-3)[0] == 0.0  # off it
+    assert contact_share(np.array([0.5e-3]), 0.5e-3, 0.2e-3)[0] == pytest.approx(0.5)  # half across the edge
+    ou = OrnsteinUhlenbeck([1.0], [50e-5], 1e-5, np.random.default_rng(1))
+    x = np.concatenate([ou.block(200001)[:, 0] for _ in range(3)])
+    assert np.std(x) == pytest.approx(1.0, rel=0.1)
+    lag = 50  # one correlation time: autocorrelation e^-1
+    r = np.corrcoef(x[:-lag], x[lag:])[0, 1]
+    assert r == pytest.approx(np.exp(-1), abs=0.05)

@@ -14,7 +14,11 @@ class Recording:
     ``tacho`` is a once-per-revolution pulse train (1 during a pulse, else 0) of the tacho shaft;
     ``labels`` holds ``fault_type, fault_component, fault_extent, fault_size_mm, fault_depth_mm,
     fault_severity, speed_hz, load_nm``; ``params`` every resolved machine and scenario parameter
-    (JSON-serialisable); ``diagnostics`` internal quantities (mean mesh force, static deflections...).
+    (JSON-serialisable); ``diagnostics`` internal quantities (mean mesh force, static deflections...);
+    ``checks`` the simulator's self-check of what the labels claim: ``fault_visibility`` (>= 0, 0 when
+    healthy: rms of the faulty element's force change caused by the defect over the rms of that
+    element's dynamic force) and ``signal_rms`` (m/s^2, rms of the primary sensor before any noise);
+    a missing key is unknown (NaN downstream).
     """
 
     fs: float
@@ -24,6 +28,7 @@ class Recording:
     params: dict
     seed: int | list[int]  # the seed, or the entropy of the SeedSequence given
     diagnostics: dict = field(default_factory=dict)
+    checks: dict = field(default_factory=dict)
 
     @property
     def primary(self) -> np.ndarray:

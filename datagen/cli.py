@@ -6,17 +6,14 @@ import sys
 import time
 from pathlib import Path
 
-from .machines.load import MachineError, describe_machine, list_presets, load_machine, parse_quantity
+from .machines.load import MachineError, describe_machine, list_presets, load_machine
 from .sim.scenario import FAULT_TYPES
-
-SCENARIO_FIELDS = ("snr_db",)
 
 SIMULATE_EPILOG = f"""\
 --set KEY=VALUE (repeatable):
   fault.<field>=VALUE     a field of the fault: fault.size=2mm, fault.depth=0.1mm,
                           fault.bearing=input_de, fault.extent=extended, fault.tooth=3,
                           fault.severity=0.5 (see datagen/sim/scenario.py)
-  scenario.snr_db=VALUE   additive white noise at this signal-to-noise ratio (dB)
   <path>=VALUE            a machine parameter by its dotted path: bearings.input_de.n_balls=11,
                           operating.speed_hz=1800rpm, torsion.links.0.stiffness=2e3
                           ("datagen machines show NAME" lists every path)
@@ -64,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--fault", default="healthy", choices=FAULT_TYPES, metavar="FAULT_TYPE",
                      help="fault type, one of the list below (default: %(default)s)")
     sim.add_argument("--set", dest="settings", action="append", type=_key_value, default=[], metavar="KEY=VALUE",
-                     help="a fault, scenario or machine value; repeatable, see below")
+                     help="a fault or machine value; repeatable, see below")
     sim.add_argument("--fidelity", default="lpm", choices=("lpm", "cms"),
                      help="lpm: lumped-parameter model; cms: finite-element casing and shafts, Craig-Bampton "
                           "reduced (the first run reduces the casing, minutes, and caches it) (default: %(default)s)")
@@ -215,6 +212,8 @@ def _build(args: argparse.Namespace) -> int:
         print(f"datagen: build failed: {e}", file=sys.stderr)
         return 1
     print(summary)
+    for line in summary.warnings:
+        print(f"datagen: warning: {line}", file=sys.stderr)
     return 0
 
 
@@ -257,12 +256,12 @@ def _simulate(args: argparse.Namespace) -> int:
     from .io import write_recording
     from .sim.simulate import Settings, SimulationError, default_scenario, simulate
 
-    fault, scenario, machine_overrides = _split_settings(args.settings)
+    fault, machine_overrides = _split_settings(args.settings)
     for path in (args.out, args.plot):
         if path is not None and not path.parent.is_dir():
             raise ValueError(f"{path}: the folder {path.parent} does not exist")
     machine = load_machine(args.machine, machine_overrides)
-    scenario = default_scenario(machine, args.fault, fault, **scenario)
+    scenario = default_scenario(machine, args.fault, fault)
     if args.virtual_sensor != "recovery" and args.fidelity != "cms":
         raise ValueError("--virtual-sensor: applies to --fidelity cms only")
     if args.fidelity == "cms":
@@ -321,23 +320,16 @@ def _show_machine(args: argparse.Namespace) -> int:
     return 0
 
 
-def _split_settings(settings: list[tuple[str, str]]) -> tuple[dict, dict, dict]:
-    """``--set`` pairs as fault fields, ``default_scenario`` keyword arguments and machine overrides."""
-    fault, scenario, machine = {}, {}, {}
+def _split_settings(settings: list[tuple[str, str]]) -> tuple[dict, dict]:
+    """``--set`` pairs as fault fields and machine overrides."""
+    fault, machine = {}, {}
     for key, value in settings:
         group, _, field = key.partition(".")
         if group == "fault" and field:
             fault[field] = value
-        elif group == "scenario" and field:
-            if field not in SCENARIO_FIELDS:
-                raise ValueError(f"{key}: unknown scenario field (valid: {', '.join(SCENARIO_FIELDS)})")
-            try:
-                scenario[field] = parse_quantity(value)
-            except ValueError as e:
-                raise ValueError(f"{key}: {e}") from None
         else:
             machine[key] = value
-    return fault, scenario, machine
+    return fault, machine
 
 
 def _key_value(text: str) -> tuple[str, str]:

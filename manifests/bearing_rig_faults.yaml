@@ -47,7 +47,10 @@ operating_conditions:
   radial_load_n: {uniform: [500, 1500]}     # static radial load at midspan
 
 noise:
-  snr_db: {uniform: [5, 25]}
+  # absolute background in m/s^2, the same for every class (noise relative to each recording's power
+  # grew with the fault and was a class cue); the SNR is a derived column (snr_db)
+  coloured: {level: {log_uniform: [0.005, 0.05]}, exponent: {uniform: [0.0, 1.5]}}   # m/s^2 rms, 1/f^a
+  line: {frequency_hz: {choice: [50, 60]}, harmonics: 3, amplitude: {log_uniform: [0.0005, 0.005]}}   # m/s^2 peak of 50/60 Hz
   gain: {uniform: [0.9, 1.1]}
 
 randomize:

@@ -37,9 +37,11 @@ operating_conditions:
   load_nm: {uniform: [30, 70]}
 
 noise:
-  snr_db: {uniform: [10, 30]}
+  # absolute background in m/s^2, the same for every class (noise relative to each recording's power
+  # grew with the fault and was a class cue); the SNR is a derived column (snr_db)
   gain: {truncated_normal: {mean: 1.0, std: 0.05, low: 0.85, high: 1.15}}
   coloured: {level: {log_uniform: [0.01, 0.2]}, exponent: {uniform: [0.5, 1.5]}}
+  line: {frequency_hz: {choice: [50, 60]}, harmonics: 3, amplitude: {log_uniform: [0.0005, 0.005]}}   # m/s^2 peak of 50/60 Hz
   interference: {count: {choice: [0, 1, 2]}, frequency_hz: {log_uniform: [45, 5000]}, amplitude: {log_uniform: [0.01, 0.3]}}
 
 randomize:

@@ -27,9 +27,11 @@ operating_conditions:
   load_nm: {uniform: [0.5, 5]}
   radial_load_n: {uniform: [100, 1400]}     # 0-300 lbs
 noise:
-  snr_db: {uniform: [0, 25]}
+  # absolute background in m/s^2, the same for every class (noise relative to each recording's power
+  # grew with the fault and was a class cue); the SNR is a derived column (snr_db)
   gain: {uniform: [0.8, 1.2]}
   coloured: {level: {log_uniform: [0.01, 1.0]}, exponent: {uniform: [0.5, 1.5]}}
+  line: {frequency_hz: {choice: [50, 60]}, harmonics: 3, amplitude: {log_uniform: [0.0005, 0.005]}}   # m/s^2 peak of 50/60 Hz
 randomize:
   bearings.*.pedestal.resonator_frequency: {uniform: [3000, 20000]}
   bearings.*.pedestal.resonator_damping_ratio: {uniform: [0.02, 0.1]}

@@ -47,7 +47,10 @@ operating_conditions:
   load_nm: {truncated_normal: {mean: 50.0, std: 1.0, low: 47, high: 53}}
 
 noise:
-  snr_db: {uniform: [25, 35]}
+  # absolute background in m/s^2, the same for every class (noise relative to each recording's power
+  # grew with the fault and was a class cue); the SNR is a derived column (snr_db)
+  coloured: {level: {log_uniform: [0.005, 0.05]}, exponent: {uniform: [0.0, 1.5]}}   # m/s^2 rms, 1/f^a
+  line: {frequency_hz: {choice: [50, 60]}, harmonics: 3, amplitude: {log_uniform: [0.0005, 0.005]}}   # m/s^2 peak of 50/60 Hz
 
 splits:
   fractions: {train: 0.5, val: 0.25, test: 0.25}

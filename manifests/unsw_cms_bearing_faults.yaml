@@ -52,7 +52,10 @@ operating_conditions:
   load_nm: {uniform: [25, 75]}
 
 noise:
-  snr_db: {uniform: [10, 30]}
+  # absolute background in m/s^2, the same for every class (noise relative to each recording's power
+  # grew with the fault and was a class cue); the SNR is a derived column (snr_db)
+  coloured: {level: {log_uniform: [0.005, 0.05]}, exponent: {uniform: [0.0, 1.5]}}   # m/s^2 rms, 1/f^a
+  line: {frequency_hz: {choice: [50, 60]}, harmonics: 3, amplitude: {log_uniform: [0.0005, 0.005]}}   # m/s^2 peak of 50/60 Hz
 
 randomize:
   cms.casing.frequency_scale: {uniform: [0.95, 1.05]}

@@ -58,7 +58,7 @@ def test_help_documents_the_commands(capsys):
         (["simulate", "--set", "bearings.input_de.n_ball=9"], "bearings.input_de: unknown key 'n_ball'"),
         (["simulate", "--set", "operating.speed_hz=10 mm"], "operating.speed_hz: unit 'mm' is a length"),
         (["simulate", "--fault", "bearing_inner_race", "--set", "fault.sise=2mm"], "fault.sise: unknown field"),
-        (["simulate", "--set", "scenario.speed_kind=ramp"], "scenario.speed_kind: unknown scenario field"),
+        (["simulate", "--set", "scenario.snr_db=20"], "unknown key 'scenario' in override 'scenario.snr_db'"),
         (["simulate", "--out", "no/such/dir/x.parquet"], "the folder no/such/dir does not exist"),
         (["simulate", "--machine", "bearing_rig", "--fidelity", "cms"], "fidelity: machine 'bearing_rig' has no cms"),
         (["simulate", "--virtual-sensor", "impulse_response"], "--virtual-sensor: applies to --fidelity cms only"),
@@ -77,12 +77,12 @@ def test_simulate_writes_recording_plot_and_summary(capsys, tmp_path, calls):
     out_file, plot_file = tmp_path / "or.parquet", tmp_path / "or.png"
     code, out, err = run(
         capsys, "simulate", "--fault", "bearing_outer_race", "--set", "fault.size=2mm", "--set",
-        "operating.speed_hz=600 rpm", "--set", "scenario.snr_db=20", "--duration", "0.25", "--seed", "3",
+        "operating.speed_hz=600 rpm", "--duration", "0.25", "--seed", "3",
         "--out", str(out_file), "--plot", str(plot_file),
     )
     assert (code, err) == (0, "")
     machine, scenario, duration, seed = calls[0]
-    assert (duration, seed, machine.operating.speed_hz, scenario.snr_db) == (0.25, 3, 10.0, 20.0)
+    assert (duration, seed, machine.operating.speed_hz, scenario.snr_db) == (0.25, 3, 10.0, None)
     (fault,) = scenario.faults
     assert (fault.type, fault.size, fault.bearing) == ("bearing_outer_race", 0.002, "output_de")
     rec = read_recording(out_file)

@@ -70,7 +70,7 @@ def test_quickstart_has_all_main_classes_and_stays_small():
     assert types & {"gear_spall", "gear_missing_tooth"}
     assert any(f.extent == "extended" for c in m.classes for f in c.faults)
     assert all(10 <= c.count <= 12 for c in m.classes) and m.duration_s == 1.0
-    assert m.randomize and m.noise.snr_db is not None
+    assert m.randomize and m.noise.coloured_level is not None and m.noise.line_harmonics == 3
     assert m.n_samples * m.duration_s * 0.5 / 2 < 120  # at 0.5 s of a core per simulated second
 
 

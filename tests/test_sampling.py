@@ -103,7 +103,8 @@ def test_plan_values_lie_in_the_manifest_supports():
     assert len(res) == 96 * 4 and min(res) >= 13.5e3 and max(res) <= 16.5e3
     for s in specs:
         assert s.machine_overrides["operating.fs_out"] == 48000.0
-        assert 0.85 <= s.noise.gain <= 1.15 and 10 <= s.noise.snr_db <= 30
+        assert 0.85 <= s.noise.gain <= 1.15 and 0.01 <= s.noise.coloured_level <= 0.2
+        assert [t.frequency_hz / s.noise.line[0].frequency_hz for t in s.noise.line] == [1, 2, 3]
         assert len(s.noise.interference) <= 2 and all(45 <= t.frequency_hz <= 5000 for t in s.noise.interference)
         if s.label_name == "outer_race":
             f = s.scenario.faults[0]

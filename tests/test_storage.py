@@ -78,8 +78,8 @@ def test_schema_columns_and_types():
     assert storage.schema_sensors(s) == SENSORS
     assert row_schema(None, ["a"]).field("accel").type == pa.list_(pa.float32())
     assert row_schema(N, ["a"]).names[-2:] == ["accel", "tacho"]
-    extra = row_schema(N, ["a"], extra_columns={"snr_db": pa.float64(), "bearing_id": pa.string()})
-    assert extra.field("snr_db").type == pa.float64() and "bearing_id" in extra.names
+    extra = row_schema(N, ["a"], extra_columns={"ind_fm4": pa.float64(), "bearing_id": pa.string()})
+    assert extra.field("ind_fm4").type == pa.float64() and "bearing_id" in extra.names
     with pytest.raises(ValueError, match="duplicate"):
         row_schema(N, ["a"], extra_columns={"label": pa.int64()})
     with pytest.raises(ValueError):

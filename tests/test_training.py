@@ -29,7 +29,7 @@ classes:
   - {name: inner_race, type: bearing_inner_race, bearing: de, size_mm: 1.0, depth_mm: 0.3}
   - {name: outer_race, type: bearing_outer_race, bearing: de, size_mm: 1.0, depth_mm: 0.3, angle_deg: 0}
 operating_conditions: {speed_hz: {uniform: [25, 30]}, load_nm: {uniform: [1, 5]}}
-noise: {snr_db: {uniform: [15, 25]}}
+noise: {coloured: {level: {log_uniform: [0.005, 0.05]}}}
 splits: {fractions: {train: 0.6, val: 0.2, test: 0.2}}
 """
 FAST = {"epochs": 6, "batch_size": 32, "patience": 100, "seed": 3}

@@ -43,11 +43,13 @@ accepted (``speed_hz: "1800 rpm"``, ``size_mm: "0.007 in"``)::
       speed_profile: {kind: ramp, end_speed_hz: {uniform: [12, 15]}}   # or constant, or
                                      # {kind: fluctuating, amplitude: 0.02, frequency_hz: 1}
       load_fluctuation: {amplitude: 0.1, frequency_hz: 2}
-    noise:
-      snr_db: {uniform: [10, 30]}    # white noise relative to the signal power (omit: none)
+    noise:                           # absolute background, the same for every class (see below)
       gain: {truncated_normal: {mean: 1, std: 0.05, low: 0.85, high: 1.15}}
-      coloured: {level: {log_uniform: [0.001, 0.03]}, exponent: {uniform: [0.5, 1.5]}}   # m/s^2 rms
+      coloured: {level: {log_uniform: [0.005, 0.05]}, exponent: {uniform: [0.0, 1.5]}}   # m/s^2 rms
       interference: {count: {choice: [0, 1, 2]}, frequency_hz: {uniform: [40, 2000]}, amplitude: 0.01}
+      line: {frequency_hz: {choice: [50, 60]}, harmonics: 3, amplitude: {log_uniform: [0.0005, 0.005]}}
+      shaft_orders: {orders: [1, 2, 3], amplitude: {log_uniform: [0.001, 0.01]}}   # m/s^2 peak
+    min_fault_visibility: 0.01       # optional: fault recordings below it go to errors.jsonl
     randomize:                       # domain randomization, drawn per sample
       bearings.*.pedestal.resonator_frequency: {relative: 0.1}
       bearings.*.radial_clearance: {uniform: ["2 um", "10 um"]}
@@ -88,6 +90,18 @@ stiffness and damping (``bearings.*.damping``, ``meshes.*.damping_ratio``), clea
 stiffnesses (``torsion.links.*.stiffness``). Speed, load and output rate are not machine parameters
 here: use ``operating_conditions`` and ``signal.fs_out``.
 
+``noise`` is added to the simulated acceleration in absolute units, independent of the recording, so
+that the background is no class cue (noise relative to each recording's power grew with the fault;
+``noise.snr_db`` is refused): ``gain`` multiplies the signal; ``coloured`` is Gaussian noise of rms
+``level`` (m/s^2) with PSD ~ 1/f^``exponent``; ``interference`` adds ``count`` tones (m/s^2 peak);
+``line`` the electrical line frequency and its ``harmonics`` (default 1), the fundamental of peak
+``amplitude`` and harmonic ``k`` of ``amplitude / k``; ``shaft_orders`` tones at ``order x`` the input
+shaft speed (following the speed profile), each order its own drawn ``amplitude``. The machine's
+sensors ``noise_floor`` adds the sensor's own white floor in the simulator. Each row stores the
+resulting ``snr_db`` of the primary sensor and the simulator's ``fault_visibility`` (the rms of the
+faulty element's force change caused by the defect over the rms of its dynamic force, 0 when healthy);
+``min_fault_visibility`` sends the recordings of fault classes below it to ``errors.jsonl``.
+
 ``indicators: true`` adds float64 columns of gear and bearing condition indicators of the primary
 sensor to every row (:mod:`datagen.diagnostics.indicators`; it needs the tacho).
 
@@ -104,7 +118,7 @@ recording. A fault field's ``grid`` also takes its values from the run index, so
 
 Splits are assigned per recording, never per window: ``fractions`` (stratified per class, exact up to
 rounding) and optionally ``held_out``: recordings whose ``field`` (``speed_hz``, ``load_nm``,
-``radial_load_n``, ``snr_db``, or a numeric fault field such as ``size_mm`` or ``severity``) takes one
+``radial_load_n``, or a numeric fault field such as ``size_mm`` or ``severity``) takes one
 of ``values`` or lies in ``range`` go to ``split`` (default ``test``), so that the test set holds
 conditions never seen in training; the others are split by ``fractions`` (default 0.8/0.2 train/val
 with held-out, else 0.7/0.15/0.15).
@@ -141,8 +155,12 @@ _LPM_ONLY = re.compile(r"casing\.|bearings\.[^.]+\.pedestal\.|sensors\.[^.]+\.(n
 TOP_KEYS = ("schema_version", "name", "description", "version", "seed", "output", "machine", "fidelity",
             "virtual_sensor", "signal",
             "samples_per_class", "total", "classes", "operating_conditions", "noise", "randomize", "splits",
-            "indicators", "progression")
+            "indicators", "progression", "min_fault_visibility")
 CLASS_KEYS = ("name", "type", "faults", "count", "weight", "description")
+NOISE_KEYS = ("gain", "coloured", "interference", "line", "shaft_orders")
+RELATIVE_NOISE = ("noise relative to each recording's power grows with the fault and is a class cue; give an "
+                  "absolute background (noise.coloured.level in m/s^2, and the machine's sensors noise_floor) "
+                  "— SNR is now a derived column")
 
 
 class ManifestError(ValueError):
@@ -210,7 +228,7 @@ def applicable_fields(fault_type: str, extent: str) -> tuple[str, ...]:
                      "gear_chipped_tooth": ("severity",), "gear_missing_tooth": ()}[fault_type]
 
 
-HELD_OUT_FIELDS = ("speed_hz", "load_nm", "radial_load_n", "snr_db", "size_mm", "depth_mm", "angle_deg", "arc_deg",
+HELD_OUT_FIELDS = ("speed_hz", "load_nm", "radial_load_n", "size_mm", "depth_mm", "angle_deg", "arc_deg",
                    "roughness_um", "severity", "crack_depth_mm", "spall_length_mm", "spall_depth_um")
 
 # ----------------------------------------------------------------------------------- data model
@@ -274,6 +292,16 @@ class Conditions:
     load_amplitude: Distribution | None = None
     load_frequency_hz: Distribution | None = None
 
+    @property
+    def top_speed_hz(self) -> float:
+        """The highest input shaft speed any sample can reach (Hz)."""
+        top = self.speed_hz.support()[1]
+        if self.end_speed_hz is not None:
+            top = max(top, self.end_speed_hz.support()[1])
+        if self.speed_amplitude is not None:
+            top *= 1 + self.speed_amplitude.support()[1]
+        return top
+
     def to_dict(self) -> dict:
         out = {"speed_hz": self.speed_hz.to_dict(), "load_nm": self.load_nm.to_dict()}
         if self.radial_load_n is not None:
@@ -293,17 +321,22 @@ class Conditions:
 
 @dataclass(frozen=True)
 class NoiseConfig:
-    snr_db: Distribution | None = None
     gain: Distribution | None = None
     coloured_level: Distribution | None = None
     coloured_exponent: Distribution | None = None
     interference_count: Distribution | None = None
     interference_frequency_hz: Distribution | None = None
     interference_amplitude: Distribution | None = None
+    line_frequency_hz: Distribution | None = None
+    line_harmonics: int | None = None  # the fundamental and its harmonics up to this one
+    line_amplitude: Distribution | None = None  # m/s^2 peak of the fundamental
+    shaft_orders: tuple[float, ...] | None = None  # of the input shaft speed
+    shaft_order_amplitude: Distribution | None = None  # m/s^2 peak, drawn per order
 
     def to_dict(self) -> dict:
-        return {f.name: getattr(self, f.name).to_dict() for f in dataclasses.fields(self)
-                if getattr(self, f.name) is not None}
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None}
+        return {k: v.to_dict() if isinstance(v, Distribution) else v if isinstance(v, int) else list(v)
+                for k, v in out.items()}
 
 
 @dataclass(frozen=True)
@@ -407,6 +440,7 @@ class Manifest:
     _cache: dict = field(default_factory=dict, repr=False)
     indicators: bool = False  # condition indicator columns in the rows
     progression: Progression | None = None  # degradation runs through the classes
+    min_fault_visibility: float | None = None  # fault recordings below it are refused (errors.jsonl)
 
     @property
     def signal(self) -> Signal:
@@ -468,7 +502,8 @@ class Manifest:
             "source_manifest": copy.deepcopy(self.raw),
         } | ({"virtual_sensor": self.virtual_sensor} if self.fidelity == "cms" else {}) | (
             {"indicators": True} if self.indicators else {}) | (
-            {"progression": self.progression.to_dict()} if self.progression else {})
+            {"progression": self.progression.to_dict()} if self.progression else {}) | (
+            {"min_fault_visibility": self.min_fault_visibility} if self.min_fault_visibility is not None else {})
 
     @property
     def hash(self) -> str:
@@ -863,7 +898,9 @@ class _Parser:
                     self.problem("signal.duration_s", f"{duration:g} s is shorter than one sample at {fs_out:g} Hz")
 
         conditions = self.parse_conditions(d.get("operating_conditions", {}))
-        noise = self.parse_noise(d.get("noise", {}), fs_out)
+        noise = self.parse_noise(d.get("noise", {}), fs_out,
+                                 conditions.top_speed_hz if conditions is not None else INVALID)
+        min_visibility = self.parse_min_visibility(d)
         indicators = d.get("indicators", False)
         if not isinstance(indicators, bool):
             self.problem("indicators", f"expected true or false, got {_type(indicators)} {indicators!r}")
@@ -885,7 +922,7 @@ class _Parser:
             fidelity=fidelity, virtual_sensor=virtual_sensor, duration_s=duration, fs_out=float(fs_out), sensors=sensors, tacho=tacho,
             classes=tuple(classes), conditions=conditions, noise=noise, randomize=tuple(randomize), splits=splits,
             source=self.source, nominal_machine=self.machine, raw=copy.deepcopy(self.data),
-            indicators=indicators is True, progression=progression)
+            indicators=indicators is True, progression=progression, min_fault_visibility=min_visibility)
         self.check_plan(manifest)
         if self.problems:
             raise ManifestError(self.problems, self.source)
@@ -1096,11 +1133,7 @@ class _Parser:
         from ..sim.lpm import line_ratios
         from ..sim.simulate import Settings
 
-        top = oc.speed_hz.support()[1]
-        if oc.end_speed_hz is not None:
-            top = max(top, oc.end_speed_hz.support()[1])
-        if oc.speed_amplitude is not None:
-            top *= 1 + oc.speed_amplitude.support()[1]
+        top = oc.top_speed_hz
         try:
             ratios = line_ratios(self.machine)
         except ValueError:
@@ -1117,14 +1150,17 @@ class _Parser:
 
     # noise ------------------------------------------------------------------------------------
 
-    def parse_noise(self, node, fs_out):
+    def parse_noise(self, node, fs_out, top_speed):
+        """``top_speed``: the highest input shaft speed (Hz), or INVALID."""
         path = "noise"
-        n = self.mapping(node if node is not None else {}, path, ("snr_db", "gain", "coloured", "interference"))
+        node = node if node is not None else {}
+        if isinstance(node, dict) and "snr_db" in node:
+            self.problem(f"{path}.snr_db", RELATIVE_NOISE)
+            node = {k: v for k, v in node.items() if k != "snr_db"}
+        n = self.mapping(node, path, NOISE_KEYS)
         if n is None:
             return None
         out = {}
-        if "snr_db" in n:
-            out["snr_db"] = self.distribution(n["snr_db"], f"{path}.snr_db", DB, nullable=True)
         if "gain" in n:
             out["gain"] = self.distribution(n["gain"], f"{path}.gain", FLOAT)
             self.check_range(f"{path}.gain", out["gain"], gt=0)
@@ -1148,14 +1184,68 @@ class _Parser:
                 amp = self.distribution(it["amplitude"], f"{here}.amplitude", ACCEL, allow_grid=False)
                 self.check_range(f"{here}.frequency_hz", freq, "Hz", gt=0)
                 self.check_range(f"{here}.amplitude", amp, "m/s^2", ge=0)
-                if freq is not INVALID and fs_out is not INVALID and freq.support()[1] >= 0.5 * fs_out:
-                    self.problem("signal.fs_out", f"{fs_out:g} Hz is too low for noise.interference.frequency_hz up "
-                                                  f"to {freq.support()[1]:g} Hz (it must lie below 0.5 fs_out = "
-                                                  f"{0.5 * fs_out:g} Hz)")
+                if freq is not INVALID:
+                    self.check_nyquist(f"{here}.frequency_hz", freq.support()[1], fs_out)
                 out.update(interference_count=count, interference_frequency_hz=freq, interference_amplitude=amp)
+        if "line" in n:
+            here = f"{path}.line"
+            ln = self.mapping(n["line"], here, ("frequency_hz", "harmonics", "amplitude"),
+                              required=("frequency_hz", "amplitude"))
+            if ln is not None and "frequency_hz" in ln and "amplitude" in ln:
+                freq = self.distribution(ln["frequency_hz"], f"{here}.frequency_hz", HZ)
+                harmonics = self.integer(ln.get("harmonics", 1), f"{here}.harmonics", 1, 100)
+                amp = self.distribution(ln["amplitude"], f"{here}.amplitude", ACCEL)
+                self.check_range(f"{here}.frequency_hz", freq, "Hz", gt=0)
+                self.check_range(f"{here}.amplitude", amp, "m/s^2", ge=0)
+                if freq is not INVALID and harmonics is not INVALID:
+                    self.check_nyquist(f"{here}.harmonics", harmonics * freq.support()[1], fs_out,
+                                       f"(harmonic {harmonics} of frequency_hz) ")
+                out.update(line_frequency_hz=freq, line_harmonics=harmonics, line_amplitude=amp)
+        if "shaft_orders" in n:
+            here = f"{path}.shaft_orders"
+            so = self.mapping(n["shaft_orders"], here, ("orders", "amplitude"), required=("orders", "amplitude"))
+            if so is not None and "orders" in so and "amplitude" in so:
+                orders = self.orders(so["orders"], f"{here}.orders")
+                amp = self.distribution(so["amplitude"], f"{here}.amplitude", ACCEL, allow_grid=False)
+                self.check_range(f"{here}.amplitude", amp, "m/s^2", ge=0)
+                if orders is not INVALID and top_speed is not INVALID:
+                    self.check_nyquist(f"{here}.orders", max(orders) * top_speed, fs_out,
+                                       f"(order {max(orders):g} at speed up to {top_speed:g} Hz) ")
+                out.update(shaft_orders=orders, shaft_order_amplitude=amp)
         if any(v is INVALID for v in out.values()):
             return None
         return NoiseConfig(**out)
+
+    def orders(self, node, path: str):
+        """A non-empty list of distinct positive shaft orders, as a tuple of floats."""
+        if not isinstance(node, list) or not node:
+            self.problem(path, f"expected a non-empty list of orders, got {_type(node)} {node!r}")
+            return INVALID
+        values = [self.value(v, f"{path}[{j}]", FLOAT) for j, v in enumerate(node)]
+        if INVALID in values:
+            return INVALID
+        bad = [j for j, v in enumerate(values) if not v > 0]
+        for j in bad:
+            self.problem(f"{path}[{j}]", f"must be > 0, got {_num(values[j])}")
+        if len(set(values)) != len(values):
+            self.problem(path, f"orders repeat: {', '.join(f'{v:g}' for v in values)}")
+            return INVALID
+        return INVALID if bad else tuple(values)
+
+    def check_nyquist(self, path: str, top: float, fs_out, what: str = "") -> None:
+        """``top`` (Hz), the highest frequency ``path`` can add, against the output rate."""
+        if fs_out is not INVALID and top >= 0.5 * fs_out:
+            self.problem("signal.fs_out", f"{fs_out:g} Hz is too low for {path} {what}up to {top:g} Hz (it must "
+                                          f"lie below 0.5 fs_out = {0.5 * fs_out:g} Hz)")
+
+    def parse_min_visibility(self, d: dict) -> float | None:
+        if d.get("min_fault_visibility") is None:
+            return None
+        v = self.value(d["min_fault_visibility"], "min_fault_visibility", FLOAT)
+        if v is not INVALID and not v >= 0:
+            self.problem("min_fault_visibility", f"must be >= 0, got {_num(v)}")
+            return None
+        return None if v is INVALID else v
 
     # classes ----------------------------------------------------------------------------------
 

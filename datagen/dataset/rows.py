@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -12,9 +13,9 @@ from ..diagnostics.indicators import MachineInfo, indicator_names, recording_ind
 from ..machines.load import load_machine
 from ..sim.sensors import coloured_noise, tones
 from ..sim.simulate import Settings, simulate
+from ..sim.timing import SpeedProfiles
 from . import storage
 from .spec import SampleSpec
-
 
 
 @lru_cache(maxsize=64)
@@ -37,33 +38,64 @@ def indicator_columns(manifest) -> dict:
 
 
 def make_row(spec: SampleSpec, sensors: tuple[str, ...] | None = None, indicators: bool = False) -> dict:
-    """Simulate ``spec`` and return its row: labels, signals (float32) and resolved parameters.
+    """Simulate ``spec`` and return its row: labels, signals (float32), resolved parameters, the
+    primary sensor's ``snr_db`` and the simulator's ``fault_visibility``.
 
-    The simulation draws from ``SeedSequence([seed, index])``; gain, coloured background noise and
-    narrowband interference from ``SeedSequence([seed, index, 2])``; ``sensors`` selects and orders
-    the accelerometers (the first becomes ``accel``, the others ``accel_<name>``). With
-    ``indicators``, the row also holds the condition indicators of the primary sensor (float64
-    columns, see :func:`indicator_columns`), computed on the float32 signals as stored."""
+    The simulation draws from ``SeedSequence([seed, index])``; the phases of the shaft orders and the
+    coloured background noise from ``SeedSequence([seed, index, 2])`` (gain, interference and line
+    tones are drawn with the sample); ``sensors`` selects and orders the accelerometers (the first
+    becomes ``accel``, the others ``accel_<name>``). With ``indicators``, the row also holds the
+    condition indicators of the primary sensor (float64 columns, see :func:`indicator_columns`),
+    computed on the float32 signals as stored."""
     machine = machine_for(spec)
-    scenario = dataclasses.replace(spec.scenario, snr_db=spec.noise.snr_db)
-    rec = simulate(machine, scenario, spec.duration_s, np.random.SeedSequence([spec.seed, spec.index]),
+    rec = simulate(machine, spec.scenario, spec.duration_s, np.random.SeedSequence([spec.seed, spec.index]),
                    Settings(fidelity=spec.fidelity, virtual_sensor=spec.virtual_sensor))
     rng = np.random.default_rng([spec.seed, spec.index, 2])
     names = list(sensors) if sensors else list(rec.accel)
     t = np.arange(len(rec.tacho)) / rec.fs
     noise = spec.noise
-    hum = tones(t, [i.frequency_hz for i in noise.interference], [i.amplitude for i in noise.interference],
-                [i.phase for i in noise.interference])
+    hum = background_tones(spec, t, rng)
     accel = {name: noise.gain * rec.accel[name] + hum
              + coloured_noise(rng, len(t), rec.fs, noise.coloured_level, noise.coloured_exponent) for name in names}
+    primary = names[0]
+    # the simulator's signal_rms is that of its first sensor, before its own noise floor
+    signal_rms = rec.checks.get("signal_rms") if primary == next(iter(rec.accel)) else None
+    checks = {"snr_db": snr_db(rec.accel[primary], accel[primary], noise.gain, signal_rms),
+              "fault_visibility": float(rec.checks.get("fault_visibility", math.nan))}
     params = dict(rec.params, noise=dataclasses.asdict(noise), machine_overrides=spec.machine_overrides,
                   sample={"index": spec.index, "seed": spec.seed, "machine": spec.machine})
     rec = dataclasses.replace(rec, accel=accel, params=json.dumps(params, sort_keys=True, default=_jsonable))
-    extra = None
     if indicators:
-        extra = recording_indicators(accel[names[0]].astype(np.float32), rec.fs, rec.tacho.astype(np.float32),
-                                     MachineInfo.from_machine(machine, names[0]))
-    return storage.row_from_recording(spec, rec, extra)
+        checks |= recording_indicators(accel[primary].astype(np.float32), rec.fs, rec.tacho.astype(np.float32),
+                                       MachineInfo.from_machine(machine, primary))
+    return storage.row_from_recording(spec, rec, checks)
+
+
+def background_tones(spec: SampleSpec, t: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """The narrowband background of a sample at times ``t``: its interference and line tones, and its
+    shaft orders following the input shaft's nominal angle (phases drawn from ``rng``)."""
+    noise = spec.noise
+    fixed = noise.interference + noise.line
+    out = tones(t, [i.frequency_hz for i in fixed], [i.amplitude for i in fixed], [i.phase for i in fixed])
+    if noise.shaft_orders:
+        phases = rng.uniform(0.0, 2.0 * math.pi, len(noise.shaft_orders))
+        angle = SpeedProfiles(spec.scenario.speed, spec.scenario.load, spec.duration_s).angle(t)
+        for so, phase in zip(noise.shaft_orders, phases):
+            out += so.amplitude * np.sin(so.order * angle + phase)
+    return out
+
+
+def snr_db(clean: np.ndarray, noisy: np.ndarray, gain: float, signal_rms: float | None = None) -> float:
+    """``20 log10(signal rms / noise rms)`` (dB) of a sensor: ``clean`` the simulated acceleration,
+    ``noisy`` it times ``gain`` plus the measurement chain's background. The noise is everything the
+    chain added (``noisy - gain * clean``) plus, given ``signal_rms`` (the simulated rms before the
+    sensor's own floor), the floor inside ``clean`` (``mean(clean^2) - signal_rms^2``, uncorrelated
+    with the signal); without it, the floor counts as signal. +inf when nothing was added."""
+    clean_power = float(np.mean(clean**2))
+    signal_power = clean_power if signal_rms is None else signal_rms**2
+    noise_power = float(np.mean((noisy - gain * clean) ** 2)) + gain**2 * max(clean_power - signal_power, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return float(10.0 * np.log10(np.float64(gain**2 * signal_power) / noise_power))
 
 
 def _jsonable(x):

@@ -9,7 +9,10 @@ its shards, resumably and reproducibly.
 * Resume: a shard file that exists is complete (the rename is atomic); its summary lies beside it in
   ``.build/``. Rerunning the same command completes an interrupted build.
 * A sample whose simulation fails goes to ``errors.jsonl`` with its parameters and seed; the build
-  goes on (``fail_fast`` stops it).
+  goes on (``fail_fast`` stops it). So does a recording of a fault class whose ``fault_visibility``
+  is below the manifest's ``min_fault_visibility`` (its label is not visible in its signal).
+* At the end, the fault classes whose median ``fault_visibility`` is below ``VISIBILITY_WARNING``
+  are reported (:attr:`BuildSummary.warnings`).
 """
 from __future__ import annotations
 
@@ -30,12 +33,17 @@ from .rows import indicator_columns, make_row
 from .sampling import manifest_hash, plan, sample
 from .spec import SampleSpec
 
+VISIBILITY_WARNING = 0.01  # median fault_visibility of a fault class below which the build warns
 TARGET_SHARD_BYTES = 64e6  # float32 signals per shard: what a worker holds before writing
 MIN_SHARDS_PER_SPLIT = 8  # parallelism and progress granularity for small datasets
 
 
 class BuildError(RuntimeError):
     """The output cannot be built as asked (exists from another manifest, a sample failed with fail_fast...)."""
+
+
+class FaultNotVisible(ValueError):
+    """A fault recording whose ``fault_visibility`` is below the manifest's ``min_fault_visibility``."""
 
 
 @dataclass(frozen=True)
@@ -60,6 +68,7 @@ class BuildSummary:
     wall_s: float
     simulate_s: float  # worker time spent in tasks (simulation and writing)
     jobs: int
+    warnings: tuple[str, ...] = ()  # fault classes whose labels the signals hardly show
 
     def __str__(self) -> str:
         rate = self.written / self.wall_s if self.wall_s > 0 else 0.0
@@ -84,13 +93,15 @@ def shards_for(manifest, specs: list[SampleSpec]) -> list[Shard]:
     return out
 
 
-def run_shard(shard: Shard, out: str, schema_args: dict, fail_fast: bool) -> dict:
+def run_shard(shard: Shard, out: str, schema_args: dict, fail_fast: bool,
+              min_visibility: float | None = None) -> dict:
     """Worker task: simulate the shard's rows, write the shard, return its summary (no signals)."""
     t0 = time.perf_counter()
     rows, errors = [], []
     for spec in shard.specs:
         try:
             row = make_row(spec, schema_args["sensors"], indicators=bool(schema_args["extra_columns"]))
+            require_visible(spec, row["fault_visibility"], min_visibility)
             rows.append(_float32_signals(row, schema_args["sensors"]))
         except (SimulationError, RuntimeError, ValueError, ArithmeticError) as e:
             # RuntimeError: also the static equilibrium that does not converge (bearing_statics)
@@ -103,10 +114,44 @@ def run_shard(shard: Shard, out: str, schema_args: dict, fail_fast: bool) -> dic
                            "scenario": json.loads(json.dumps(dataclasses.asdict(spec.scenario), default=str))})
     storage.write_shard(f"{out}/data/{shard.name}", rows, storage.row_schema(**schema_args))
     summary = {"shard": shard.name, "split": shard.split, "rows": len(rows),
-               "labels": [r["label"] for r in rows], "errors": errors}
+               "labels": [r["label"] for r in rows], "fault_visibility": [r["fault_visibility"] for r in rows],
+               "errors": errors}
     storage.write_text(f"{out}/.build/{shard.name}.json", json.dumps(summary, sort_keys=True))
     summary["seconds"] = time.perf_counter() - t0
     return summary
+
+
+def require_visible(spec: SampleSpec, visibility: float, minimum: float | None) -> None:
+    """Raise :class:`FaultNotVisible` when ``spec`` is a fault recording and ``visibility`` (NaN:
+    unknown) is not at least ``minimum``; nothing without a minimum or for a healthy recording."""
+    if minimum is None or not spec.scenario.faults or visibility >= minimum:
+        return
+    seen = "unknown (the simulator did not report it)" if math.isnan(visibility) else f"{visibility:.3g}"
+    raise FaultNotVisible(f"fault_visibility {seen} is below min_fault_visibility {minimum:g}: "
+                          "the label is not visible in the signal")
+
+
+def visibility_warnings(manifest, summaries: list[dict]) -> list[str]:
+    """One line per fault class whose median ``fault_visibility`` is below ``VISIBILITY_WARNING``, and
+    one naming the fault classes whose visibility is unknown (NaN)."""
+    values: dict[int, list[float]] = {c.label: [] for c in manifest.classes if c.faults}
+    for s in summaries:
+        for label, v in zip(s["labels"], s.get("fault_visibility", [])):
+            if label in values:
+                values[label].append(v)
+    names = manifest.label_names
+    out, unknown = [], []
+    for label, vs in values.items():
+        known = [v for v in vs if not math.isnan(v)]
+        if not known:
+            unknown += [names[label]] if vs else []
+        elif (median := float(np.median(known))) < VISIBILITY_WARNING:
+            out.append(f"class {names[label]}: median fault_visibility {median:.3f} — the label is not visible "
+                       "in the signal")
+    if unknown:
+        out.append(f"class{'es' * (len(unknown) > 1)} {', '.join(unknown)}: fault_visibility unknown (the "
+                   "simulator did not report it) — the labels are not checked")
+    return out
 
 
 def _float32_signals(row: dict, sensors) -> dict:
@@ -143,7 +188,8 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     t0 = time.perf_counter()
     results = []
     with _backend(backend, scheduler), _progress(progress, sum(len(s.specs) for s in todo)) as bar:
-        tasks = (joblib.delayed(run_shard)(s, out, schema_args, fail_fast) for s in todo)
+        tasks = (joblib.delayed(run_shard)(s, out, schema_args, fail_fast, manifest.min_fault_visibility)
+                 for s in todo)
         # batch_size=1: joblib's automatic batching would pull batch_size * n_jobs tasks at once when the
         # shards are quick, beyond the 2 * n_jobs in flight
         runner = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered", pre_dispatch="2*n_jobs",
@@ -155,7 +201,8 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     summaries = [json.loads(storage.read_text(f"{out}/.build/{s.name}.json")) for s in shards]
     _finish(out, manifest, digest, shards, summaries)
     return BuildSummary(out, len(specs), sum(len(r["labels"]) for r in results), len(shards) - len(todo),
-                        sum(len(s["errors"]) for s in summaries), wall, sum(r["seconds"] for r in results), n_jobs)
+                        sum(len(s["errors"]) for s in summaries), wall, sum(r["seconds"] for r in results), n_jobs,
+                        tuple(visibility_warnings(manifest, summaries)))
 
 
 def _n_samples(manifest) -> int:
@@ -269,7 +316,11 @@ def verify(out: str, n_resimulate: int = 3, seed: int = 0) -> list[str]:
         fresh = make_row(sample(manifest, stored["index"]), tuple(manifest.sensors), indicators=manifest.indicators)
         for col, value in fresh.items():
             same = np.array_equal(stored[col], np.asarray(value, dtype=np.float32)) if isinstance(value, np.ndarray) \
-                else stored[col] == value
+                else stored[col] == value or _both_nan(stored[col], value)
             if not same:
                 problems.append(f"{ids[i]}: column {col} differs from a new simulation")
     return problems
+
+
+def _both_nan(a, b) -> bool:
+    return isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)

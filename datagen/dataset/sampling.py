@@ -27,7 +27,7 @@ import numpy as np
 from scipy.special import ndtr, ndtri
 
 from ..sim.scenario import LoadProfile, Scenario, SpeedProfile
-from .spec import Interference, NoiseSpec, SampleSpec
+from .spec import Interference, NoiseSpec, SampleSpec, ShaftOrder
 
 # ------------------------------------------------------------------------------------ distributions
 
@@ -328,18 +328,21 @@ def slots(manifest, c: int) -> list[tuple[str, Distribution]]:
                                     ("load_frequency_hz", oc.load_frequency_hz)) if d is not None]
         for j, fault in enumerate(manifest.classes[c].faults):
             out += [(f"faults[{j}].{name}", d) for name, d in fault.fields.items()]
-        out += [(k, d) for k, d in (("snr_db", noise.snr_db), ("gain", noise.gain),
+        out += [(k, d) for k, d in (("gain", noise.gain),
                                     ("coloured_level", noise.coloured_level),
                                     ("coloured_exponent", noise.coloured_exponent),
-                                    ("interference_count", noise.interference_count)) if d is not None]
+                                    ("interference_count", noise.interference_count),
+                                    ("line_frequency_hz", noise.line_frequency_hz),
+                                    ("line_amplitude", noise.line_amplitude)) if d is not None]
         out += [(f"machine.{r.path}", r.dist) for r in manifest.randomize]
         cache[c] = out
     return cache[c]
 
 
 def draw_values(manifest, c: int, k: int, rng: np.random.Generator) -> dict:
-    """The drawn value of every slot of class ``c`` for its ``k``-th sample (manifest units), and the
-    interference tones under ``"tones"``."""
+    """The drawn value of every slot of class ``c`` for its ``k``-th sample (manifest units), the
+    interference tones under ``"tones"``, the line frequency and its harmonics under ``"line"`` and the
+    shaft orders under ``"shaft_orders"``."""
     items = slots(manifest, c)
     index, values = k, {}
     grid_values = {}
@@ -357,7 +360,20 @@ def draw_values(manifest, c: int, k: int, rng: np.random.Generator) -> dict:
         a = _plain(noise.interference_amplitude.draw(rng))
         tones.append(Interference(f, a, float(rng.uniform(0.0, 2.0 * math.pi))))
     values["tones"] = tuple(tones)
+    values["line"] = line_harmonics(values.get("line_frequency_hz"), values.get("line_amplitude"),
+                                    noise.line_harmonics, rng)
+    values["shaft_orders"] = tuple(ShaftOrder(order, _plain(noise.shaft_order_amplitude.draw(rng)))
+                                   for order in noise.shaft_orders or ())
     return values
+
+
+def line_harmonics(frequency_hz, amplitude, harmonics, rng: np.random.Generator) -> tuple[Interference, ...]:
+    """The line frequency and its harmonics ``k = 1..harmonics`` as tones of peak ``amplitude / k``,
+    each of a random phase; none without a line frequency."""
+    if frequency_hz is None:
+        return ()
+    return tuple(Interference(k * frequency_hz, amplitude / k, float(rng.uniform(0.0, 2.0 * math.pi)))
+                 for k in range(1, harmonics + 1))
 
 
 def _plain(v):
@@ -438,8 +454,8 @@ def _spec(manifest, i: int, cls, values: dict, split: str) -> SampleSpec:
             changes[attr] = (float(f"{v * ftype.factor:.15g}") if ftype.kind == "float"
                              else int(v) if ftype.kind == "int" else v)
         faults.append(dataclasses.replace(fault.base, **changes))
-    noise = NoiseSpec(values.get("snr_db"), values.get("gain", 1.0), values.get("coloured_level", 0.0),
-                      values.get("coloured_exponent", 1.0), values["tones"])
+    noise = NoiseSpec(values.get("gain", 1.0), values.get("coloured_level", 0.0),
+                      values.get("coloured_exponent", 1.0), values["tones"], values["line"], values["shaft_orders"])
     overrides = dict(manifest.sample_overrides)
     if "radial_load_n" in values:
         overrides["operating.radial_load_n"] = values["radial_load_n"]

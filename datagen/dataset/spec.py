@@ -16,14 +16,24 @@ class Interference:
 
 
 @dataclass(frozen=True)
-class NoiseSpec:
-    """Measurement-chain effects drawn per sample and applied to the simulated acceleration."""
+class ShaftOrder:
+    """A tone following the input shaft at ``order`` times its speed (phase drawn with the noise)."""
 
-    snr_db: float | None = None  # white noise relative to the signal power; None: none
+    order: float
+    amplitude: float  # m/s^2, peak
+
+
+@dataclass(frozen=True)
+class NoiseSpec:
+    """Measurement-chain effects drawn per sample and added to the simulated acceleration, in absolute
+    units: the same background whatever the class (none scales with the recording's own power)."""
+
     gain: float = 1.0  # sensor gain error (multiplies the signal)
     coloured_level: float = 0.0  # m/s^2 rms of the coloured background noise
     coloured_exponent: float = 1.0  # PSD ~ 1/f^exponent
     interference: tuple[Interference, ...] = ()
+    line: tuple[Interference, ...] = ()  # the line frequency and its harmonics
+    shaft_orders: tuple[ShaftOrder, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,7 @@ HF_KEY = b"huggingface"  # features as `datasets` embeds them, so a lone shard s
 ROW_GROUP_BYTES = 32 * 2**20  # uncompressed bytes per row group (the signals dominate)
 SPLIT_ORDER = ("train", "validation", "test")
 SHARD_RE = re.compile(r"^(?P<split>\w+(?:\.\w+)*)-(?P<i>\d{5})-of-(?P<n>\d{5})\.parquet$")
-FORMAT = "gearbox-datagen/1"
+FORMAT = "gearbox-datagen/2"  # 2: snr_db and fault_visibility columns
 
 _BASE = [
     ("sample_id", pa.string()),
@@ -54,6 +54,8 @@ _BASE = [
     ("label", pa.int64()),
     ("label_name", pa.string()),
     *LABELS.items(),  # fault_type ... load_nm, as in the one-recording files of datagen.io
+    ("snr_db", pa.float64()),  # primary sensor: signal over everything added as noise or background
+    ("fault_visibility", pa.float64()),  # the simulator's check of the label (0 healthy)
     ("fs_hz", pa.float64()),
     ("seed", pa.int64()),
     ("run_id", pa.string()),
@@ -61,7 +63,10 @@ _BASE = [
     ("params", pa.string()),
 ]
 BASE_COLUMNS = tuple(name for name, _ in _BASE)
-_DEFAULTS = {"run_id": "none", "step": 0}
+_DEFAULTS = {"run_id": "none", "step": 0, "snr_db": math.nan, "fault_visibility": math.nan}
+# derived columns where NaN means unknown (a measured recording, a simulator without the check) and
+# +Inf a signal without any noise; every other float column refuses NaN/Inf
+NON_FINITE_OK = ("snr_db", "fault_visibility")
 
 
 class CorruptShardError(OSError):
@@ -304,7 +309,8 @@ def row_from_recording(spec, rec, extra: dict | None = None) -> dict:
 
 def rows_to_table(rows: list[dict], schema: pa.Schema) -> pa.Table:
     """Rows (dicts keyed by column) as a table of ``schema``, refusing missing or unknown columns, nulls,
-    signals of the wrong length and NaN/Inf in any float column (the error names the sample and column).
+    signals of the wrong length and NaN/Inf in any float column but ``NON_FINITE_OK`` (the error names the
+    sample and column).
     ``None`` in a string column becomes ``"none"``; ``params`` may be a dict (stored as JSON)."""
     if not rows:
         return schema.empty_table()  # a shard whose samples all failed keeps the n-of-m naming whole
@@ -370,7 +376,7 @@ def _column(f: pa.Field, values: list, ids: list[str]) -> pa.Array:
         arr = pa.array(values, kind)
     except (pa.ArrowInvalid, pa.ArrowTypeError, OverflowError) as e:
         raise ValueError(f"column {f.name}: {e}") from None
-    if pa.types.is_floating(kind):
+    if pa.types.is_floating(kind) and f.name not in NON_FINITE_OK:
         x = arr.to_numpy(zero_copy_only=False)
         _check_finite(x.reshape(-1, 1), bad)
     return arr
@@ -586,6 +592,10 @@ def write_card(out, manifest: dict, label_names: list[str], schema: pa.Schema, c
         "- `label` (class index, names below), `label_name`, `fault_type`, `fault_component`, `fault_extent` "
         "(`none`, `localized`, `extended`): categorical values are `none` when they do not apply, never null.",
         "- `fault_size_mm`, `fault_depth_mm`, `fault_severity`, `speed_hz`, `load_nm`, `fs_hz` (sample rate of the signals).",
+        "- `snr_db`: 20 log10 of the primary accelerometer's signal rms over the rms of everything added to it as "
+        "noise or background (absolute levels, the same for every class, so the SNR falls out of the physics); "
+        "`fault_visibility`: the simulator's check of the label, the rms of the faulty element's force change "
+        "caused by the defect over the rms of that element's dynamic force (0 when healthy, NaN when unknown).",
         f"- {', '.join(f'`{c}`' for c in signal_cols)}: {length} each; `accel` is the primary accelerometer "
         f"(`{sensors[0] if sensors else '?'}`)"
         + (", " + ", ".join(f"`accel_{s}`" for s in sensors[1:]) + " the others" if len(sensors) > 1 else "")

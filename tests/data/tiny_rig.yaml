@@ -17,7 +17,7 @@ operating_conditions:
   speed_hz: {uniform: [28, 30]}
   load_nm: {uniform: [1, 5]}
 noise:
-  snr_db: {uniform: [10, 20]}
+  coloured: {level: {log_uniform: [0.005, 0.05]}, exponent: {uniform: [0.0, 1.5]}}
 randomize:
   bearings.*.radial_clearance: {uniform: ["2 um", "8 um"]}
 splits:

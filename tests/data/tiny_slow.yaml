@@ -19,6 +19,6 @@ operating_conditions:
   speed_hz: {uniform: [8, 12]}
   load_nm: {uniform: [30, 70]}
 noise:
-  snr_db: {uniform: [10, 30]}
+  coloured: {level: {log_uniform: [0.005, 0.05]}, exponent: {uniform: [0.0, 1.5]}}
 splits:
   fractions: {train: 0.5, test: 0.5}

@@ -157,6 +157,37 @@ ERRORS = [
     (setter("noise/interference", {"frequency_hz": 30000, "amplitude": 0.1}), "signal.fs_out",
      "noise.interference.frequency_hz"),
     (setter("noise/coloured", {"level": -1}), "noise.coloured.level", "must be >= 0"),
+    (setter("noise/snr_db", {"uniform": [10, 30]}), "noise.snr_db",
+     "noise relative to each recording's power grows with the fault and is a class cue; give an absolute "
+     "background (noise.coloured.level in m/s^2, and the machine's sensors noise_floor) — SNR is now a derived "
+     "column"),
+    (setter("noise/line", {"frequency_hz": 50}), "noise.line.amplitude", "missing (required)"),
+    (setter("noise/line", {"frequency_hz": {"choice": [0, 60]}, "amplitude": 0.001}), "noise.line.frequency_hz",
+     "must be > 0 Hz"),
+    (setter("noise/line", {"frequency_hz": 50, "amplitude": {"uniform": [-0.01, 0.01]}}), "noise.line.amplitude",
+     "must be >= 0 m/s^2"),
+    (setter("noise/line", {"frequency_hz": 50, "harmonics": 0, "amplitude": 0.001}), "noise.line.harmonics",
+     "must be in 1..100"),
+    (setter("noise/line", {"frequency_hz": 50, "harmonics": 2.5, "amplitude": 0.001}), "noise.line.harmonics",
+     "expected an integer"),
+    (setter("noise/line", {"frequency_hz": {"choice": [50, 480]}, "harmonics": 60, "amplitude": 0.001}),
+     "signal.fs_out", "noise.line.harmonics (harmonic 60 of frequency_hz) up to 28800 Hz"),
+    (setter("noise/line", {"frequency": 50, "amplitude": 0.001}), "noise.line.frequency", "unknown key"),
+    (setter("noise/shaft_orders", {"orders": [1, 2]}), "noise.shaft_orders.amplitude", "missing (required)"),
+    (setter("noise/shaft_orders", {"orders": [], "amplitude": 0.01}), "noise.shaft_orders.orders",
+     "non-empty list"),
+    (setter("noise/shaft_orders", {"orders": [1, -2], "amplitude": 0.01}), "noise.shaft_orders.orders[1]",
+     "must be > 0"),
+    (setter("noise/shaft_orders", {"orders": [1, 1], "amplitude": 0.01}), "noise.shaft_orders.orders", "repeat"),
+    (setter("noise/shaft_orders", {"orders": [1], "amplitude": {"uniform": [-1, 1]}}),
+     "noise.shaft_orders.amplitude", "must be >= 0 m/s^2"),
+    (setter("noise/shaft_orders", {"orders": [1], "amplitude": {"grid": [0.1, 0.2]}}),
+     "noise.shaft_orders.amplitude", "grid is not available"),
+    (setter("noise/shaft_orders", {"orders": [3000], "amplitude": 0.01}), "signal.fs_out",
+     "noise.shaft_orders.orders (order 3000 at speed up to 10 Hz) up to 30000 Hz"),
+    (setter("min_fault_visibility", -0.1), "min_fault_visibility", "must be >= 0"),
+    (setter("min_fault_visibility", "high"), "min_fault_visibility", "expected a number"),
+    (setter("splits/held_out", {"field": "snr_db", "values": [20]}), "splits.held_out.field", "cannot hold out"),
     (setter("machine/preset", "no_such_machine"), "machine.preset", "unknown machine preset"),
     (setter("machine/overrides", {"bearings.output_de.n_balls": 2}), "machine.overrides.bearings.output_de.n_balls",
      "must be >= 3"),
@@ -289,3 +320,31 @@ def test_validate_exits_0_on_a_good_manifest(tmp_path, monkeypatch, capsys):
     assert list(tmp_path.iterdir()) == []
     code, out, _ = run(capsys, "--help")
     assert "validate" in out
+
+
+def test_validate_refuses_relative_noise_in_one_line(capsys, tmp_path, monkeypatch):
+    d = copy.deepcopy(BASE)
+    d["noise"] = {"snr_db": {"uniform": [10, 30]}, "gain": 1.0}
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "rel.yaml").write_text(yaml.safe_dump(d))
+    code, out, err = run(capsys, "validate", "rel.yaml")
+    lines = [line.strip() for line in err.splitlines() if "noise" in line]
+    assert code == 2 and out == "" and lines == [
+        "noise.snr_db: noise relative to each recording's power grows with the fault and is a class cue; give an "
+        "absolute background (noise.coloured.level in m/s^2, and the machine's sensors noise_floor) — SNR is now "
+        "a derived column"]
+
+
+def test_absolute_background_and_min_visibility_are_resolved():
+    d = copy.deepcopy(BASE)
+    d["noise"] = {"line": {"frequency_hz": {"choice": [50, 60]}, "harmonics": 3, "amplitude": "0.002 m/s^2"},
+                  "shaft_orders": {"orders": [1, 2.5], "amplitude": {"uniform": [0.01, 0.02]}}}
+    d["min_fault_visibility"] = 0.02
+    m = manifest_from_dict(d)
+    assert (m.noise.line_harmonics, m.noise.line_amplitude.support(), m.noise.shaft_orders) == (3, (0.002, 0.002),
+                                                                                               (1.0, 2.5))
+    resolved = m.to_dict()
+    assert resolved["min_fault_visibility"] == 0.02 and resolved["noise"]["shaft_orders"] == [1.0, 2.5]
+    assert manifest_from_dict(resolved["source_manifest"]).hash == m.hash
+    del d["min_fault_visibility"]
+    assert manifest_from_dict(d).hash != m.hash  # the threshold changes what is written

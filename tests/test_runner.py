@@ -395,3 +395,128 @@ def test_at_most_two_tasks_per_job_in_flight(tmp_path, monkeypatch):
     assert summary.written == 36 and len(taken) == len(ended) == 36
     in_flight = [i + 1 - int(np.searchsorted(ended, t, side="right")) for i, t in enumerate(taken)]
     assert jobs <= max(in_flight) <= 2 * jobs + jobs - 1, in_flight
+
+
+# ------------------------------------------------------------------------------- absolute background, checks
+
+
+def fake_simulate(signal, checks):
+    """A stand-in for the simulator (which does not fill ``Recording.checks`` yet): ``signal(t, scenario)``
+    on every sensor, the labels of the real one, and ``checks(scenario)``."""
+    from datagen.sim.recording import Recording
+    from datagen.sim.simulate import labels
+
+    def simulate(machine, scenario, duration_s, seed, settings=None):
+        fs = machine.operating.fs_out
+        t = np.arange(round(duration_s * fs)) / fs
+        return Recording(fs=fs, accel={name: signal(t, scenario) for name in machine.sensors}, tacho=np.zeros(len(t)),
+                         labels=labels(machine, scenario), params={}, seed=0, checks=checks(scenario))
+    return simulate
+
+
+def tiny_spec(noise: dict, index: int = 0):
+    from datagen.dataset.manifest import manifest_from_dict
+    from datagen.dataset.sampling import sample
+
+    d = load_manifest(str(TINY)).raw | {"noise": noise}
+    return sample(manifest_from_dict(d, base_dir=DATA), index)
+
+
+def test_line_harmonics_are_in_the_row_at_the_drawn_frequency(monkeypatch):
+    from datagen.dataset import rows
+
+    monkeypatch.setattr(rows, "simulate", fake_simulate(lambda t, s: np.zeros_like(t), lambda s: {}))
+    spec = tiny_spec({"line": {"frequency_hz": {"choice": [50, 60]}, "harmonics": 3, "amplitude": 0.01}}, 1)
+    row = rows.make_row(spec)
+    x = row["accel"]
+    spectrum = np.abs(np.fft.rfft(x)) * 2 / len(x)
+    f = np.fft.rfftfreq(len(x), 1 / row["fs_hz"])  # 10 Hz bins: the tones fall on bins
+    peaks = sorted(np.argsort(spectrum)[-3:])
+    f0 = spec.noise.line[0].frequency_hz
+    assert f0 in (50.0, 60.0)
+    assert list(f[peaks]) == [f0, 2 * f0, 3 * f0]
+    np.testing.assert_allclose(spectrum[peaks], [0.01, 0.005, 0.01 / 3], rtol=1e-3)
+
+
+def test_shaft_orders_follow_the_recording_speed(monkeypatch):
+    from datagen.dataset import rows
+
+    monkeypatch.setattr(rows, "simulate", fake_simulate(lambda t, s: np.zeros_like(t), lambda s: {}))
+    spec = tiny_spec({"shaft_orders": {"orders": [2], "amplitude": 0.05}}, 2)
+    x = rows.make_row(spec)["accel"]
+    t = np.arange(len(x)) / 48000.0
+    w = 2 * np.pi * 2 * spec.scenario.speed.speed_hz * t
+    c, s = 2 * np.mean(x * np.cos(w)), 2 * np.mean(x * np.sin(w))  # Fourier coefficient at 2 x speed
+    assert abs(np.hypot(c, s) - 0.05) < 2e-3
+
+
+def test_snr_db_column_is_the_closed_form(monkeypatch):
+    """A sine of amplitude A under gain g, a white background of rms L and the sensor's floor F (the bearing
+    rig's 1e-3 m/s^2): 10 log10(g^2 A^2 / 2 / (L^2 + g^2 F^2)), the simulator's signal_rms S for A / sqrt 2
+    when it gives one (its clean signal then holds the floor)."""
+    from datagen.dataset import rows
+
+    a, gain, level, floor = 2.0, 0.9, 0.05, 1e-3
+    sine = lambda t, s: a * np.sin(2 * np.pi * 1000 * t)  # noqa: E731
+    monkeypatch.setattr(rows, "simulate", fake_simulate(sine, lambda s: {}))
+    spec = tiny_spec({"gain": gain, "coloured": {"level": level, "exponent": 0.0}})
+    assert rows.machine_for(spec).sensors["de_accel"].noise_floor == floor
+    row = rows.make_row(spec)
+    expected = 10 * np.log10(gain**2 * a**2 / 2 / (level**2 + gain**2 * floor**2))
+    assert row["snr_db"] == pytest.approx(expected, abs=1e-9)
+    assert np.isnan(row["fault_visibility"])
+
+    s = 1.25
+    with_floor = lambda t, _: sine(t, _) + floor * np.random.default_rng(0).standard_normal(len(t))  # noqa: E731
+    monkeypatch.setattr(rows, "simulate", fake_simulate(with_floor, lambda _: {"signal_rms": s}))
+    row = rows.make_row(spec)
+    assert row["snr_db"] == pytest.approx(10 * np.log10(gain**2 * s**2 / (level**2 + gain**2 * floor**2)), abs=1e-9)
+
+
+def visibility_by_class(s):
+    """fault_visibility of the fake simulator: 0 healthy, 1e-3 outer race, 0.5 inner race."""
+    kind = s.faults[0].type if s.faults else "healthy"
+    return {"fault_visibility": {"healthy": 0.0, "bearing_outer_race": 1e-3, "bearing_inner_race": 0.5}[kind]}
+
+
+def test_a_class_below_min_fault_visibility_goes_to_errors_jsonl(capsys, tmp_path, monkeypatch):
+    from datagen.dataset import rows
+
+    monkeypatch.setattr(rows, "simulate", fake_simulate(lambda t, s: np.sin(2 * np.pi * 100 * t), visibility_by_class))
+    manifest = tmp_path / "tiny.yaml"
+    manifest.write_text(TINY.read_text() + "min_fault_visibility: 0.01\n")
+    code, stdout, err = build(capsys, manifest, tmp_path / "ds", "--jobs", 1)
+    assert code == 0, err
+    assert "3 failed sample(s)" in stdout
+    errors = [json.loads(line) for line in (tmp_path / "ds" / "errors.jsonl").read_text().splitlines()]
+    assert [e["label_name"] for e in errors] == ["outer_race"] * 3
+    assert all(e["error"] == "FaultNotVisible: fault_visibility 0.001 is below min_fault_visibility 0.01: the "
+                             "label is not visible in the signal" for e in errors)
+    t = storage.open_dataset(tmp_path / "ds").to_table(columns=["label_name", "fault_visibility", "snr_db"])
+    assert sorted(set(t["label_name"].to_pylist())) == ["healthy", "inner_race"]
+    assert sorted(set(t["fault_visibility"].to_pylist())) == [0.0, 0.5]
+    assert np.isfinite(t["snr_db"].to_numpy()).all()
+    assert "median fault_visibility" not in err  # healthy is not a fault class; inner_race is visible
+
+
+def test_the_build_warns_of_classes_whose_label_is_not_visible(capsys, tmp_path, monkeypatch):
+    from datagen.dataset import rows
+
+    monkeypatch.setattr(rows, "simulate", fake_simulate(lambda t, s: np.sin(2 * np.pi * 100 * t), visibility_by_class))
+    code, stdout, err = build(capsys, TINY, tmp_path / "ds", "--jobs", 1)
+    assert code == 0 and "0 failed" in stdout
+    assert err.splitlines() == ["datagen: warning: class outer_race: median fault_visibility 0.001 — the label is "
+                                "not visible in the signal"]
+    assert runner.verify(str(tmp_path / "ds"), n_resimulate=9) == []  # NaN-free here; the columns compare equal
+
+
+def test_unknown_visibility_is_reported_and_verifies(capsys, reference):
+    """The simulator without checks: fault_visibility NaN, stored, and verify still compares equal."""
+    t = storage.open_dataset(reference).to_table(columns=["fault_visibility", "snr_db"])
+    assert np.isnan(t["fault_visibility"].to_numpy()).all() and np.isfinite(t["snr_db"].to_numpy()).all()
+    assert runner.verify(str(reference), n_resimulate=2) == []
+    names = [c.name for c in load_manifest(str(TINY)).classes if c.faults]
+    summaries = [{"labels": [1, 2], "fault_visibility": [float("nan")] * 2}]
+    assert runner.visibility_warnings(load_manifest(str(TINY)), summaries) == [
+        f"classes {', '.join(names)}: fault_visibility unknown (the simulator did not report it) — the labels are "
+        "not checked"]

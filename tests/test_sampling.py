@@ -232,3 +232,21 @@ def test_hash_is_stable_and_tracks_content_not_output():
     d3 = base()
     d3["classes"][1]["size_mm"] = {"uniform": ["0.5 mm", "2 mm"]}  # the same manifest spelt otherwise
     assert manifest_hash(manifest_from_dict(d3)) == h
+
+
+def test_line_harmonics_and_shaft_orders_are_drawn_per_recording():
+    m = manifest_from_dict(base(noise={
+        "line": {"frequency_hz": {"choice": [50, 60]}, "harmonics": 3, "amplitude": {"uniform": [0.001, 0.004]}},
+        "shaft_orders": {"orders": [1, 2, 3], "amplitude": {"log_uniform": [0.01, 0.1]}}}))
+    specs = plan(m)
+    fundamentals = Counter(s.noise.line[0].frequency_hz for s in specs)
+    assert set(fundamentals) == {50.0, 60.0}
+    for s in specs:
+        f, a = s.noise.line[0].frequency_hz, s.noise.line[0].amplitude
+        assert 0.001 <= a <= 0.004
+        assert [(t.frequency_hz, t.amplitude) for t in s.noise.line] == [(f, a), (2 * f, a / 2), (3 * f, a / 3)]
+        assert [o.order for o in s.noise.shaft_orders] == [1.0, 2.0, 3.0]
+        assert all(0.01 <= o.amplitude <= 0.1 for o in s.noise.shaft_orders)
+    assert len({s.noise.line[0].amplitude for s in specs}) == len(specs)  # drawn, not fixed
+    assert len({s.noise.line[0].phase for s in specs}) == len(specs)
+    assert plan(m) == specs and sample(m, 5) == specs[5]

@@ -60,7 +60,8 @@ def make_row(spec: SampleSpec, sensors: tuple[str, ...] | None = None, indicator
     primary = names[0]
     # the simulator's signal_rms is that of its first sensor, before its own noise floor
     signal_rms = rec.checks.get("signal_rms") if primary == next(iter(rec.accel)) else None
-    checks = {"snr_db": snr_db(rec.accel[primary], accel[primary], noise.gain, signal_rms),
+    checks = {"snr_db": snr_db(rec.accel[primary], accel[primary], noise.gain,
+                               machine.sensors[primary].noise_floor, signal_rms),
               "fault_visibility": float(rec.checks.get("fault_visibility", math.nan))}
     params = dict(rec.params, noise=dataclasses.asdict(noise), machine_overrides=spec.machine_overrides,
                   sample={"index": spec.index, "seed": spec.seed, "machine": spec.machine})
@@ -85,15 +86,15 @@ def background_tones(spec: SampleSpec, t: np.ndarray, rng: np.random.Generator) 
     return out
 
 
-def snr_db(clean: np.ndarray, noisy: np.ndarray, gain: float, signal_rms: float | None = None) -> float:
-    """``20 log10(signal rms / noise rms)`` (dB) of a sensor: ``clean`` the simulated acceleration,
-    ``noisy`` it times ``gain`` plus the measurement chain's background. The noise is everything the
-    chain added (``noisy - gain * clean``) plus, given ``signal_rms`` (the simulated rms before the
-    sensor's own floor), the floor inside ``clean`` (``mean(clean^2) - signal_rms^2``, uncorrelated
-    with the signal); without it, the floor counts as signal. +inf when nothing was added."""
-    clean_power = float(np.mean(clean**2))
-    signal_power = clean_power if signal_rms is None else signal_rms**2
-    noise_power = float(np.mean((noisy - gain * clean) ** 2)) + gain**2 * max(clean_power - signal_power, 0.0)
+def snr_db(clean: np.ndarray, noisy: np.ndarray, gain: float, floor_rms: float,
+           signal_rms: float | None = None) -> float:
+    """``20 log10(signal rms / noise rms)`` (dB) of a sensor: ``clean`` the simulated acceleration (its
+    white floor of rms ``floor_rms`` included), ``noisy`` it times ``gain`` plus the measurement chain's
+    background. The signal is ``gain * signal_rms`` (the simulated rms before the floor), else
+    ``gain * rms(clean)``; the noise power that of everything the chain added, ``noisy - gain * clean``,
+    plus the floor's ``(gain * floor_rms)^2`` (independent noises: their powers add). +inf without noise."""
+    signal_power = float(np.mean(clean**2)) if signal_rms is None else signal_rms**2
+    noise_power = float(np.mean((noisy - gain * clean) ** 2)) + (gain * floor_rms) ** 2
     with np.errstate(divide="ignore", invalid="ignore"):
         return float(10.0 * np.log10(np.float64(gain**2 * signal_power) / noise_power))
 

@@ -42,23 +42,40 @@ classes:
   - {name: ball_0.533, type: bearing_ball, bearing: de, size_mm: 0.533, depth_mm: 0.28}
 
 operating_conditions:
-  speed_hz: {uniform: ["1725 rpm", "1800 rpm"]}
+  speed_hz: {uniform: ["1790 rpm", "1800 rpm"]}   # the no-load speed: the motor slows with load (1730 rpm at 3 hp)
   load_nm: {grid: [0.5, 4.0, 8.1, 12.4]}   # about 0, 1, 2, 3 hp of motor load
-  radial_load_n: {uniform: [500, 1500]}     # static radial load at midspan
+  radial_load_n: {uniform: [0, 200]}        # besides the rotor's weight: coupling and belt forces
 
 noise:
   # absolute background in m/s^2, the same for every class (noise relative to each recording's power
   # grew with the fault and was a class cue); the SNR is a derived column (snr_db)
-  coloured: {level: {log_uniform: [0.005, 0.05]}, exponent: {uniform: [0.0, 1.5]}}   # m/s^2 rms, 1/f^a
+  coloured: {level: {log_uniform: [0.002, 0.02]}, exponent: {uniform: [0.0, 1.5]}}   # m/s^2 rms, 1/f^a
   line: {frequency_hz: {choice: [50, 60]}, harmonics: 3, amplitude: {log_uniform: [0.0005, 0.005]}}   # m/s^2 peak of 50/60 Hz
   gain: {uniform: [0.9, 1.1]}
 
+# every physical parameter of the healthy machine and the transfer path varies per recording, a priori
 randomize:
-  bearings.*.pedestal.resonator_frequency: {relative: 0.15}
+  bearings.*.pedestal.resonator_frequency: {relative: 0.3}
   bearings.*.pedestal.resonator_damping_ratio: {uniform: [0.03, 0.08]}
-  bearings.*.radial_clearance: {uniform: ["2 um", "10 um"]}
+  bearings.*.radial_clearance: {uniform: ["-3 um", "0 um"]}   # operating clearance with the wave-spring preload
   bearings.*.slip: {uniform: [0.005, 0.02]}
-  casing.modes.*.frequency: {relative: 0.1}
+  bearings.*.cage_slip: {uniform: [0.005, 0.02]}
+  bearings.*.surface.roughness: {log_uniform: ["0.0003 um", "0.003 um"]}
+  bearings.*.surface.waviness: {log_uniform: ["0.005 um", "0.05 um"]}
+  shafts.*.unbalance: {log_uniform: ["30 g*mm", "300 g*mm"]}
+  shafts.*.misalignment_force: {uniform: [0, 20]}
+  motor.magnetic_pull: {log_uniform: [0.5, 10]}
+  motor.bar_pass_force: {log_uniform: [0.1, 2]}
+  casing.modes.*.frequency: {relative: 0.3}
+  background.force_density: {log_uniform: [0.0003, 0.003]}
+  sensors.*.path.n_modes: {choice: [6, 9, 12, 16, 20]}
+  sensors.*.path.f_min: {uniform: [500, 1500]}
+  sensors.*.path.damping_ratio: {uniform: [0.01, 0.06]}
+  sensors.*.path.direct: {uniform: [0.05, 0.5]}
+  sensors.*.path.cross_coupling: {uniform: [0.2, 1.0]}
+  sensors.*.mount_frequency: {uniform: ["5 kHz", "30 kHz"]}
+
+min_fault_visibility: 0.01   # a recording whose label the signal cannot show is not written
 
 splits:
   fractions: {train: 0.8, val: 0.2}      # for the loads seen in training

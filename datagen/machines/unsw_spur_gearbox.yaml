@@ -23,6 +23,9 @@ shafts:
     length: {value: 150, unit: mm, source: "[A] distance between bearing centres (notes 7)"}
     diameter: {value: 25, unit: mm, source: "[V] Koyo 1205 bore, IMAC p.400 (notes 7)"}
     material: steel
+    unbalance: {value: 200, unit: g*mm, source: "[A] ISO 21940-11 grade G2.5 on a 5 kg shaft assembly at 10 Hz"}
+    misalignment_force: {value: 2, unit: N, source: "[A] reaction of the flexible coupling to a small parallel offset"}
+    misalignment_position: {value: 0, unit: mm, source: "[A] the coupling end"}
   output: *shaft
 
 gears:
@@ -38,6 +41,7 @@ gears:
     bore_diameter: {value: 25, unit: mm, source: "[A] shaft diameter"}
     mass: {value: null, unit: kg, source: "[D] solid disc from the geometry"}
     inertia: {value: null, unit: kg*m^2, source: "[D] solid disc from the geometry"}
+    eccentricity: {value: 10, unit: um, source: "[A] radial runout of a ground gear (ISO 1328 grade 6-7), gives shaft-rate sidebands"}
     material: steel
   wheel:
     <<: *gear
@@ -67,7 +71,7 @@ bearings:
     damping: {value: 500, unit: N*s/m, source: "[A] contact damping per direction (notes 7)"}
     row_stagger: {value: 0, unit: "-", source: "[A] unverified for a real 1205 (notes 2.5)"}
     slip: {value: 0.015, unit: "-", source: "[S] random slip 1-2 % of the ball pitch (notes 2.5)"}
-    cage_slip: {value: 0, unit: "-", source: "[A] no mean cage lag"}
+    cage_slip: {value: 0.01, unit: "-", source: "[R] mean cage lag 0.5-2 % of the kinematic speed"}
     inner_ring_mass: {value: 0.1, unit: kg, source: "[A] lumped with the shaft"}
     material: steel
     pedestal:
@@ -77,6 +81,12 @@ bearings:
       resonator_mass: {value: 1, unit: kg, source: "[R] Sawalhi & Randall 2008 Part I as recalled (notes 2.2)"}
       resonator_frequency: {value: 15, unit: kHz, source: "[S] 15 kHz bearing resonance; coupled mode (notes 2.2)"}
       resonator_damping_ratio: {value: 0.05, unit: "-", source: "[R]/[D] notes 2.2"}
+    surface:
+      waviness: {value: 0.02, unit: um, source: "[A] as the bearing_rig preset (calibrated on healthy recordings)"}
+      waviness_orders: {value: 30, unit: "-", source: "[A]"}
+      roughness: {value: 0.001, unit: um, source: "[A] as the bearing_rig preset (calibrated on healthy recordings)"}
+      correlation_length: {value: 0.1, unit: mm, source: "[A] about the contact length"}
+      ball_size_spread: {value: 0.1, unit: um, source: "[R] ball grade G10"}
   input_nde:
     <<: *koyo1205
     position: {value: 150, unit: mm, source: "[A] second bearing, at the shaft length"}
@@ -132,7 +142,19 @@ sensors:
     node: output_de.resonator
     direction: y
     sensitivity: {value: 100, unit: mV/g, source: "[A] typical ICP accelerometer"}
-    noise_floor: {value: 1e-3, unit: m/s^2, source: "[A] rms over the output band"}
+    noise_floor: {value: 3e-3, unit: m/s^2, source: "[R] broadband resolution of a 100 mV/g ICP accelerometer, about 0.3 mg"}
+    path:
+      n_modes: {value: 8, unit: "-", source: "[A] casing modes between the bearing housing and the sensor"}
+      f_min: {value: 1, unit: kHz, source: "[A]"}
+      f_max: {value: 20, unit: kHz, source: "[A]"}
+      damping_ratio: {value: 0.02, unit: "-", source: "[A] as the casing modes"}
+      damping_spread: {value: 0.4, unit: "-", source: "[A]"}
+      participation_spread: {value: 1.0, unit: "-", source: "[A]"}
+      direct: {value: 0.4, unit: "-", source: "[A] share of the housing motion that reaches the sensor rigidly"}
+      cross_coupling: {value: 0.5, unit: "-", source: "[A] casing modes are not aligned with the sensor axis"}
+    mount_frequency: {value: 28, unit: kHz, source: "[R] stud mounting, 25-35 kHz"}
+    mount_damping_ratio: {value: 0.03, unit: "-", source: "[R] Q 10-30"}
+    highpass: {value: 0.5, unit: Hz, source: "[R] ICP coupler corner, 0.3-3 Hz"}
   casing_x:
     <<: *accelerometer
     node: casing
@@ -145,6 +167,9 @@ operating:
   fs_out: {value: 48, unit: kHz, source: "[S] measured at 48 kHz"}
 
 tacho_shaft: output
+
+background:
+  force_density: {value: 0.01, unit: N/sqrt(Hz), source: "[A] pump, fan and flow excitation of the hydraulic rig; masks the bearings' varying compliance in healthy recordings (envelope lines below 3)"}
 
 # Fidelity cms: finite-element casing and shafts, Craig-Bampton reduced (IMAC XXIX 2011; notes 4).
 cms:

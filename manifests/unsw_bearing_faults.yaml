@@ -21,6 +21,18 @@ output: datasets/unsw_bearing_faults
 
 machine:
   preset: unsw_spur_gearbox
+  overrides:  # the seed paper's idealised model: none of the preset's healthy-machine background
+    background.force_density: 0
+    bearings.*.surface.waviness: 0
+    bearings.*.surface.roughness: 0
+    bearings.*.surface.ball_size_spread: 0
+    bearings.*.cage_slip: 0
+    shafts.*.unbalance: 0
+    shafts.*.misalignment_force: 0
+    gears.*.eccentricity: 0
+    sensors.*.path.n_modes: 0
+    sensors.*.mount_frequency: none
+    sensors.*.highpass: 0
 fidelity: lpm
 
 signal:

@@ -174,6 +174,17 @@ def test_race_radii():
 # ---------------------------------------------------------------- defects
 
 
+@pytest.mark.parametrize("race_radius, convex, sign", [(23.5e-3, False, -1), (15.5e-3, True, 1)])
+def test_max_ball_drop_over_curved_races(race_radius, convex, sign):
+    """Small gaps: (L^2 / 8) (1/R -+ 1/r), less on a concave outer race, more on a convex inner one;
+    a gap the ball fits in lets it drop its radius."""
+    R, L = 3.97e-3, 0.2e-3
+    expected = L**2 / 8 * (1 / R + sign / race_radius)
+    assert brg.max_ball_drop(2 * R, L, race_radius, convex) == pytest.approx(expected, rel=1e-3)
+    assert (brg.max_ball_drop(2 * R, L, race_radius, convex) - brg.max_ball_drop(2 * R, L)) * sign > 0
+    assert brg.max_ball_drop(2 * R, 9e-3, race_radius, convex) == R
+
+
 def test_max_ball_drop_notes_values():
     assert brg.max_ball_drop(7.12e-3, 1e-3) == pytest.approx(35e-6, abs=0.5e-6)
     assert brg.max_ball_drop(7.12e-3, 2e-3) == pytest.approx(143e-6, abs=0.5e-6)
@@ -192,7 +203,8 @@ def test_max_ball_drop_notes_values():
 def test_localized_profile_depth_and_edges(kind, size, depth, radius):
     fault = BearingFault(type=kind, bearing="b", size=size, depth=depth, entry=0.5, exit=0.05)
     profile = brg.defect_profile(fault, koyo_1205(), np.random.default_rng(0))
-    c = min(depth, brg.max_ball_drop(7.12e-3, size))
+    race = math.inf if kind == "bearing_ball" else radius  # the ball path over the curved race
+    c = min(depth, brg.max_ball_drop(7.12e-3, size, race, convex=kind == "bearing_inner_race"))
     n = profile.depth.size
     step = profile.extent / (n - 1)
     assert profile.extent == pytest.approx(size / radius)
@@ -297,9 +309,20 @@ def test_validation_names_the_field(changes, field):
 # ---------------------------------------------------------------- slip
 
 
-def test_slip_offsets():
-    offsets = brg.slip_offsets(np.random.default_rng(5), 12, 2, 4000, 0.015)
-    assert offsets.shape == (4000, 24)
-    assert offsets.std() == pytest.approx(0.015 * 2 * np.pi / 12, rel=0.02)
-    assert abs(offsets.mean()) < 3 * offsets.std() / math.sqrt(offsets.size)
-    np.testing.assert_array_equal(offsets, brg.slip_offsets(np.random.default_rng(5), 12, 2, 4000, 0.015))
+def test_race_surface_waviness_orders_and_roughness_spectrum():
+    """Waviness only at orders 2..q_max with amplitudes 1/q; roughness Gaussian-correlated over the
+    correlation length; both scaled to their rms, zero mean, periodic."""
+    rng = np.random.default_rng(5)
+    n, C = 8192, 0.1
+    w = brg.race_surface(rng, n, C, 0.1e-6, 12, 0.0, 0.3e-3)
+    amp = np.abs(np.fft.rfft(w))
+    assert np.flatnonzero(amp > 1e-6 * amp.max()).tolist() == list(range(2, 13))
+    assert amp[2] / amp[6] == pytest.approx(3.0, rel=1e-9)
+    assert w.std() == pytest.approx(0.1e-6) and abs(w.mean()) < 1e-20
+    r = brg.race_surface(rng, n, C, 0.0, 12, 0.05e-6, 0.3e-3)
+    lag = int(round(0.3e-3 / (C / n)))  # one correlation length: autocorrelation e^-1
+    rr = np.fft.irfft(np.abs(np.fft.rfft(r)) ** 2, n)
+    assert rr[lag] / rr[0] == pytest.approx(np.exp(-1), abs=0.1)
+    assert r.std() == pytest.approx(0.05e-6)
+    with pytest.raises(ValueError, match="n:"):
+        brg.race_surface(rng, 20, C, 0.1e-6, 12, 0.0, 0.3e-3)

@@ -211,16 +211,33 @@ def inner_race_radius(bearing: Bearing) -> float:
 # --------------------------------------------------------------------------------------------
 
 
-def max_ball_drop(ball_diameter: float, length: float) -> float:
-    """Deepest the ball centre can drop into a gap of chord ``length`` (m).
+def max_ball_drop(ball_diameter: float, length: float, race_radius: float = math.inf, convex: bool = False) -> float:
+    """Deepest the ball centre can drop into a gap of arc ``length`` (m) in a race of ``race_radius``.
 
-    ``C_max = R - sqrt(R^2 - (L/2)^2)`` with ``R = d/2``; ``R`` when ``L >= d`` ([Sawalhi]; the
-    race is taken flat over the gap).
+    The ball of radius ``R = d/2`` rests on the gap's two edges. On a flat race
+    ``C = R - sqrt(R^2 - (L/2)^2)`` ([Sawalhi]); on a curved one, with the edges at half-angle
+    ``a = L / (2 r)`` on the race circle, the ball centre sits at
+    ``rho = r cos(a) -+ sqrt(R^2 - r^2 sin(a)^2)`` from the bearing axis (``-`` inside a concave
+    outer race, ``+`` outside a ``convex`` inner race), ``C = |rho - (r -+ R)|``: about
+    ``(L^2 / 8) (1/R -+ 1/r)``, less on the outer race and more on the inner one
+    (Sawalhi & Randall 2011; Moazen-Ahmadi & Howard). ``R`` when the ball fits in the gap.
+
+    >>> round(max_ball_drop(7.94e-3, 0.5e-3) * 1e6, 2), round(max_ball_drop(7.94e-3, 0.5e-3, 23.5e-3) * 1e6, 2)
+    (7.88, 6.55)
     """
     radius = 0.5 * ball_diameter
     if length >= ball_diameter:
         return radius
-    return radius - math.sqrt(radius**2 - (0.5 * length) ** 2)
+    if math.isinf(race_radius):
+        return radius - math.sqrt(radius**2 - (0.5 * length) ** 2)
+    half = 0.5 * length / race_radius
+    chord = race_radius * math.sin(half)
+    if chord >= radius:
+        return radius
+    root = math.sqrt(radius**2 - chord**2)
+    if convex:
+        return race_radius + radius - (race_radius * math.cos(half) + root)
+    return race_radius * math.cos(half) - root - (race_radius - radius)
 
 
 @dataclass(frozen=True)
@@ -344,7 +361,8 @@ def defect_profile(
     Notes
     -----
     *Localized* (spall of length ``L = size`` along the surface, angular extent ``L / r``): the
-    effective depth is ``C = min(depth, max_ball_drop(d, L))``; along ``s`` in [0, L] the profile
+    effective depth is ``C = min(depth, max_ball_drop(d, L, r))`` over the curved race (a flat one
+    under a ball defect); along ``s`` in [0, L] the profile
     is ``C w(s)`` with ``w`` rising as a half-cosine ``(1 - cos(pi s / s_e)) / 2`` over
     ``s_e = entry L`` (the ball de-stresses gradually as it rolls over the leading edge), flat, and
     falling as a half-cosine over ``s_x = exit L`` (the abrupt re-stress on the trailing edge that
@@ -390,7 +408,9 @@ def defect_profile(
             raise ValueError(f"size: {fault.size} m exceeds a quarter of the race circumference")
         length = fault.size
         s = np.linspace(0.0, length, n_points)
-        depth = min(fault.depth, max_ball_drop(d, length)) * _ramp(
+        race = math.inf if fault.type == "bearing_ball" else radius
+        drop = max_ball_drop(d, length, race, convex=fault.type == "bearing_inner_race")
+        depth = min(fault.depth, drop) * _ramp(
             s, length, fault.entry * length, fault.exit * length
         )
         return DefectProfile(extent=length / radius, depth=depth)
@@ -560,7 +580,7 @@ def race_surface(rng: np.random.Generator, n: int, circumference: float, wavines
     Waviness: orders ``q = 2 .. orders`` with amplitudes proportional to ``1/q`` and random phases,
     scaled to rms ``waviness`` (order 1 is an eccentricity, taken up by the fit). Roughness: a
     periodic Gaussian field with autocorrelation ``exp(-(tau / l)^2)``, ``l = correlation_length``
-    (its spectrum ``exp(-(pi k l / C)^2)`` at wavenumber ``k/C``), scaled to rms ``roughness``. A
+    (its power spectrum ``exp(-(pi k l / C)^2)`` at wavenumber ``k/C``), scaled to rms ``roughness``. A
     correlation length near the contact length stands for the contact's own filtering of finer
     roughness. Both have zero mean; ``n`` must resolve ``orders``.
 
@@ -579,7 +599,7 @@ def race_surface(rng: np.random.Generator, n: int, circumference: float, wavines
         w = np.fft.irfft(spec, n)
         out += waviness * w / w.std()
     if roughness > 0:
-        spec = np.exp(-((np.pi * k * correlation_length / circumference) ** 2)) * (
+        spec = np.exp(-0.5 * (np.pi * k * correlation_length / circumference) ** 2) * (
             rng.standard_normal(len(k)) + 1j * rng.standard_normal(len(k)))
         spec[0] = 0.0
         r = np.fft.irfft(spec, n)

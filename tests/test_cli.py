@@ -82,7 +82,7 @@ def test_simulate_writes_recording_plot_and_summary(capsys, tmp_path, calls):
     )
     assert (code, err) == (0, "")
     machine, scenario, duration, seed = calls[0]
-    assert (duration, seed, machine.operating.speed_hz, scenario.snr_db) == (0.25, 3, 10.0, None)
+    assert (duration, seed, machine.operating.speed_hz) == (0.25, 3, 10.0)
     (fault,) = scenario.faults
     assert (fault.type, fault.size, fault.bearing) == ("bearing_outer_race", 0.002, "output_de")
     rec = read_recording(out_file)

@@ -148,7 +148,11 @@ def test_out_of_range_values_name_their_path():
         "operating.load_nm": (-1, "must be >= 0"),
         "operating.radial_load_n": (-1, "must be >= 0"),
         "shafts.input.length": ("-1 mm", "must be > 0"),
-        "bearings.input_de.radial_clearance": (-1e-6, "must be >= 0"),
+        "shafts.input.unbalance": ("-1 g*mm", "must be >= 0"),
+        "background.force_density": (-1, "must be >= 0"),
+        "sensors.casing_x.path.direct": (1.5, "must be in [0, 1]"),
+        "sensors.casing_x.adc_bits": (4, "must be 0 (off) or in [8, 32]"),
+        "bearings.input_de.surface.waviness_orders": (1, "must be >= 2"),
     }
     for path, (value, reason) in cases.items():
         with pytest.raises(MachineError) as e:
@@ -171,8 +175,9 @@ def test_cross_checks():
         "sensors.casing_above_output_de.direction": ("x", "sensors.casing_above_output_de.direction: a resonator"),
         "casing.modes.0.direction": ("y", "casing.modes.1.direction: a second mode in direction 'y'"),
         "tacho_shaft": ("motor", "tacho_shaft: unknown shaft 'motor'"),
-        "operating.fs_out": ("30 kHz", "operating.fs_out: 30000 Hz is too low for "
-                             "bearings.input_de.pedestal.resonator_frequency = 15000 Hz"),
+        "bearings.input_de.radial_clearance": ("-10 um", "bearings.input_de.radial_clearance: a preload"),
+        "shafts.input.unbalance_position": ("200 mm", "shafts.input.unbalance_position: 0.2 m lies beyond"),
+        "sensors.casing_x.path.f_min": ("30 kHz", "sensors.casing_x.path.f_min: 30000 Hz must lie below f_max"),
     }
     for path, (value, start) in cases.items():
         with pytest.raises(MachineError) as e:

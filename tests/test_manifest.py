@@ -151,7 +151,6 @@ ERRORS = [
     (setter("operating_conditions/speed_profile", {"kind": "ramp"}), "operating_conditions.speed_profile.end_speed_hz",
      "needs end_speed_hz"),
     (setter("operating_conditions/speed_hz", 1800), "signal.fs_out", "mesh frequency"),  # rpm given as Hz
-    (setter("signal/fs_out", 20000), "signal.fs_out", "too low for bearings.output_de.pedestal.resonator_frequency"),
     (setter("noise/gain", {"uniform": [1.2, 0.8]}), "noise.gain.uniform", "bounds reversed"),
     (setter("noise/gain", 0), "noise.gain", "must be > 0"),
     (setter("noise/interference", {"frequency_hz": 30000, "amplitude": 0.1}), "signal.fs_out",
@@ -194,8 +193,8 @@ ERRORS = [
     (setter("machine/overrides", {"bearings.nope.slip": 0.01}), "machine.overrides.bearings.nope.slip", "unknown"),
     (setter("randomize", {"bearings.*.pedestal.resonator_freq": {"relative": 0.1}}),
      "randomize.bearings.*.pedestal.resonator_freq", "matches no parameter"),
-    (setter("randomize", {"bearings.*.pedestal.resonator_frequency": {"uniform": ["10 kHz", "30 kHz"]}}),
-     "randomize.bearings.*.pedestal.resonator_frequency", "too low for"),
+    (setter("randomize", {"sensors.*.path.f_min": {"uniform": ["10 kHz", "30 kHz"]}}),
+     "randomize.sensors.*.path.f_min", "must lie below f_max"),
     (setter("randomize", {"bearings.*.slip": {"uniform": [0, 0.5]}}), "randomize.bearings.*.slip", "[0, 0.2]"),
     (setter("randomize", {"bearings.*.damping": {"relative": 1.5}}), "randomize.bearings.*.damping.relative",
      "[0, 1)"),
@@ -250,7 +249,7 @@ def test_every_problem_is_reported_at_once():
 
 def test_fault_checks_go_on_when_the_machine_rejects_the_output_rate():
     def change(d):
-        d["signal"]["fs_out"] = 20000
+        d["signal"]["fs_out"] = 500  # below the mesh frequency
         d["classes"][1]["size_mm"] = 40.0
     found = problems(change)
     assert any(p.startswith("signal.fs_out: ") for p in found)

@@ -235,9 +235,9 @@ def test_failed_samples_are_recorded_and_the_build_goes_on(capsys, tmp_path):
     assert [e["sample_id"] for e in errors] == [s.sample_id for s in stiff]
     for e, s in zip(errors, stiff):
         assert e["seed"] == [s.seed, s.index] and e["index"] == s.index
-        assert e["machine_overrides"]["bearings.de.hertz_constant"] == 1e15
+        assert e["machine_overrides"]["bearings.de.hertz_constant"] == 1e22
         assert e["scenario"]["speed"]["speed_hz"] == 29.0 and e["label_name"] == s.label_name
-        assert "SimulationError" in e["error"] and "diverged" in e["error"]
+        assert "SimulationError" in e["error"] and "above max_internal_hz" in e["error"]
 
     index = json.loads((out / "dataset.json").read_text())
     assert index["n_errors"] == len(stiff)
@@ -254,7 +254,7 @@ def test_a_statics_failure_is_a_failed_sample_too(capsys, tmp_path):
     """A Hertz constant so large that the static equilibrium does not converge (a RuntimeError before
     any integration): recorded like a divergence, not a crash of the build."""
     manifest = tmp_path / "statics.yaml"
-    manifest.write_text(FAILING.read_text().replace("1.0e15", "1.0e18"))
+    manifest.write_text(FAILING.read_text().replace("1.0e22", "1.0e300"))
     code, stdout, err = build(capsys, manifest, tmp_path / "ds", "--jobs", 1)
     assert code == 0, err
     errors = [json.loads(line) for line in (tmp_path / "ds" / "errors.jsonl").read_text().splitlines()]
@@ -264,7 +264,7 @@ def test_a_statics_failure_is_a_failed_sample_too(capsys, tmp_path):
 def test_fail_fast_stops_with_exit_1(capsys, tmp_path):
     code, _, err = build(capsys, FAILING, tmp_path / "ds", "--jobs", 2, "--fail-fast")
     assert code == 1
-    assert "build failed" in err and "failed: integration diverged" in err and "Traceback" not in err
+    assert "build failed" in err and "failed: integration step" in err and "Traceback" not in err
     assert not (tmp_path / "ds" / "dataset.json").exists()
 
 
@@ -456,21 +456,21 @@ def test_snr_db_column_is_the_closed_form(monkeypatch):
     when it gives one (its clean signal then holds the floor)."""
     from datagen.dataset import rows
 
-    a, gain, level, floor = 2.0, 0.9, 0.05, 1e-3
+    a, gain, level, floor = 2.0, 0.9, 0.05, 3e-3
     sine = lambda t, s: a * np.sin(2 * np.pi * 1000 * t)  # noqa: E731
     monkeypatch.setattr(rows, "simulate", fake_simulate(sine, lambda s: {}))
     spec = tiny_spec({"gain": gain, "coloured": {"level": level, "exponent": 0.0}})
     assert rows.machine_for(spec).sensors["de_accel"].noise_floor == floor
     row = rows.make_row(spec)
     expected = 10 * np.log10(gain**2 * a**2 / 2 / (level**2 + gain**2 * floor**2))
-    assert row["snr_db"] == pytest.approx(expected, abs=1e-9)
+    assert row["snr_db"] == pytest.approx(expected, abs=1e-5)  # stored from float32 signals
     assert np.isnan(row["fault_visibility"])
 
     s = 1.25
     with_floor = lambda t, _: sine(t, _) + floor * np.random.default_rng(0).standard_normal(len(t))  # noqa: E731
     monkeypatch.setattr(rows, "simulate", fake_simulate(with_floor, lambda _: {"signal_rms": s}))
     row = rows.make_row(spec)
-    assert row["snr_db"] == pytest.approx(10 * np.log10(gain**2 * s**2 / (level**2 + gain**2 * floor**2)), abs=1e-9)
+    assert row["snr_db"] == pytest.approx(10 * np.log10(gain**2 * s**2 / (level**2 + gain**2 * floor**2)), abs=1e-5)
 
 
 def visibility_by_class(s):
@@ -510,10 +510,12 @@ def test_the_build_warns_of_classes_whose_label_is_not_visible(capsys, tmp_path,
     assert runner.verify(str(tmp_path / "ds"), n_resimulate=9) == []  # NaN-free here; the columns compare equal
 
 
-def test_unknown_visibility_is_reported_and_verifies(capsys, reference):
-    """The simulator without checks: fault_visibility NaN, stored, and verify still compares equal."""
-    t = storage.open_dataset(reference).to_table(columns=["fault_visibility", "snr_db"])
-    assert np.isnan(t["fault_visibility"].to_numpy()).all() and np.isfinite(t["snr_db"].to_numpy()).all()
+def test_visibility_is_stored_and_verifies_and_unknown_is_reported(capsys, reference):
+    """The simulator's self-check is stored (0 for healthy, positive for the faults), verify compares
+    it equal on re-simulation; a simulator without checks gives NaN, reported as unchecked."""
+    t = storage.open_dataset(reference).to_table(columns=["label_name", "fault_visibility", "snr_db"]).to_pandas()
+    assert (t.fault_visibility[t.label_name == "healthy"] == 0).all()
+    assert (t.fault_visibility[t.label_name != "healthy"] > 0.01).all() and np.isfinite(t.snr_db).all()
     assert runner.verify(str(reference), n_resimulate=2) == []
     names = [c.name for c in load_manifest(str(TINY)).classes if c.faults]
     summaries = [{"labels": [1, 2], "fault_visibility": [float("nan")] * 2}]

@@ -66,7 +66,7 @@ def test_extended_race_faults_raise_the_high_frequency_psd(bearing_study):
 
 def test_envelope_lines_name_the_faulty_race(bearing_study):
     healthy = max(r["ses_bpfo"] for r in bearing_study["healthy"]) + max(r["ses_bpfi"] for r in bearing_study["healthy"])
-    for r in bearing_study["outer_race_extended"]:  # BPFO 2.4-4x BPFI measured: the cage's random walk
+    for r in bearing_study["outer_race_extended"]:  # BPFO 3.6-4x BPFI measured: the cage's random walk
         assert r["ses_bpfo"] > 100 * healthy and r["ses_bpfo"] > 2 * r["ses_bpfi"]  # smears the rough arc
     for r in bearing_study["inner_race_extended"]:
         assert r["ses_bpfi"] > 30 * healthy and r["ses_bpfi"] > 5 * r["ses_bpfo"]

@@ -60,9 +60,12 @@ def make_row(spec: SampleSpec, sensors: tuple[str, ...] | None = None, indicator
     primary = names[0]
     # the simulator's signal_rms is that of its first sensor, before its own noise floor
     signal_rms = rec.checks.get("signal_rms") if primary == next(iter(rec.accel)) else None
-    checks = {"snr_db": snr_db(rec.accel[primary], accel[primary], noise.gain,
-                               machine.sensors[primary].noise_floor, signal_rms),
-              "fault_visibility": float(rec.checks.get("fault_visibility", math.nan))}
+    # from the float32 signals as stored and float32-rounded checks: the float64 simulation may differ
+    # in its last bits between BLAS thread counts (--jobs), the stored figures must not
+    single = lambda v: None if v is None else float(np.float32(v))  # noqa: E731
+    checks = {"snr_db": single(snr_db(rec.accel[primary].astype(np.float32), accel[primary].astype(np.float32),
+                                      noise.gain, machine.sensors[primary].noise_floor, single(signal_rms))),
+              "fault_visibility": single(rec.checks.get("fault_visibility", math.nan))}
     params = dict(rec.params, noise=dataclasses.asdict(noise), machine_overrides=spec.machine_overrides,
                   sample={"index": spec.index, "seed": spec.seed, "machine": spec.machine})
     rec = dataclasses.replace(rec, accel=accel, params=json.dumps(params, sort_keys=True, default=_jsonable))

@@ -695,6 +695,20 @@ def _check_shafts(m: Machine) -> list[str]:
     return out
 
 
+def _check_positions(m: Machine) -> list[str]:
+    """Where forces and masses act along a shaft lies on the shaft."""
+    out = []
+    for name, s in m.shafts.items():
+        for field in ("rotor_position", "unbalance_position", "misalignment_position"):
+            pos = getattr(s, field)
+            if pos is not None and pos > s.length:
+                out.append(f"shafts.{name}.{field}: {pos:g} m lies beyond the shaft (length {s.length:g} m)")
+    longest = max((s.length for s in m.shafts.values()), default=0.0)
+    if m.motor is not None and m.motor.position is not None and m.motor.position > longest:
+        out.append(f"motor.position: {m.motor.position:g} m lies beyond every shaft (longest {longest:g} m)")
+    return out
+
+
 def _check_bearings(m: Machine) -> list[str]:
     out = []
     for name, b in m.bearings.items():
@@ -772,6 +786,8 @@ def _check_sensors(m: Machine) -> list[str]:
                        f"<gear>.centre or casing")
         elif point == "resonator" and s.direction != "y":
             out.append(f"sensors.{name}.direction: a resonator moves in y only")
+        if s.path.n_modes and not s.path.f_min < s.path.f_max:
+            out.append(f"sensors.{name}.path.f_min: {s.path.f_min:g} Hz must lie below f_max ({s.path.f_max:g} Hz)")
     return out
 
 
@@ -848,7 +864,7 @@ def _check_cms(m: Machine) -> list[str]:
     return out
 
 
-_CHECKS = (_check_shafts, _check_bearings, _check_gears, _check_torsion, _check_sensors, _check_operating, _check_cms)
+_CHECKS = (_check_shafts, _check_positions, _check_bearings, _check_gears, _check_torsion, _check_sensors, _check_operating, _check_cms)
 
 
 # ------------------------------------------------------------------------------------ output

@@ -492,7 +492,8 @@ def bearing_statics(
     convex potential ``sum_j 0.4 K_r max(delta_j, 0)^2.5 - force . (dx, dy)``, found by Newton
     steps (Hessian regularised by 1e-9 of its trace) with a backtracking line search on that
     potential, started from Stribeck's estimate ``Q_max = 5 F / N`` so that at least one ball is
-    loaded; it stops at a force residual of 1e-13 of the load, or when the Newton step falls below
+    loaded; it stops at a force residual of 1e-13 of the load (or of the sum of the ball loads, when
+    a preload makes them larger), or when the Newton step falls below
     1e-15 of the displacement (the floating-point limit when a tiny load sits on a large
     clearance). The stiffness is
     ``sum_j 1.5 K_r max(delta_j, 0)^0.5 n_j n_j^T`` with ``n_j = (cos(phi_j), sin(phi_j))``, and the
@@ -537,7 +538,8 @@ def bearing_statics(
     x = force / magnitude * (max(clearance, 0.0) + elastic) / math.cos(math.pi / bearing.n_balls)
     g = residual(x)
     for _ in range(200):
-        if np.linalg.norm(g) <= 1e-13 * magnitude:
+        # the balance of the ball loads, which a preload makes far larger than the applied force
+        if np.linalg.norm(g) <= 1e-13 * max(magnitude, k_radial * float(np.sum(approach(x) ** 1.5))):
             break
         h = hessian(x)
         step = np.linalg.solve(h + 1e-9 * np.trace(h) * np.eye(2), -g)

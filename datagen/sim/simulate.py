@@ -50,6 +50,7 @@ class SimulationError(RuntimeError):
 class Settings:
     oversampling: int | None = None  # integration rate / output rate; None: from the model (steps_per_period)
     steps_per_period: float = 10.0  # internal steps per period of the linearised model's highest mode
+    max_internal_hz: float = 5e6  # a model needing a faster step is refused (SimulationError)
     refine_substeps: int = 4  # sub-steps of a step through the steep part of a defect
     refine_depth: float = 0.5e-6  # m: depth change per step above which a defect is steep
     settle_s: float = 0.05  # simulated before t = 0 and discarded (start-up transient)
@@ -74,7 +75,12 @@ def oversampling(settings: Settings, op: OperatingPoint, fs_out: float) -> int:
     if settings.oversampling is not None:
         return settings.oversampling
     f_top = float(np.max(op.natural_frequencies()))
-    return max(2, math.ceil(settings.steps_per_period * f_top / fs_out - 1e-9))
+    rate = settings.steps_per_period * f_top
+    if rate > settings.max_internal_hz:
+        raise SimulationError(f"integration step: the model's highest mode at {f_top:.3g} Hz needs an internal rate "
+                              f"of {rate:.3g} Hz, above max_internal_hz = {settings.max_internal_hz:.3g} Hz; check the "
+                              f"bearing and mesh stiffness")
+    return max(2, math.ceil(rate / fs_out - 1e-9))
 
 
 def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int | np.random.SeedSequence = 0,

@@ -1,5 +1,6 @@
 # Tiny bearing-rig manifest for tests/test_runner.py whose stiff samples diverge: the Hertz constant
-# is drawn from a normal value and an absurdly stiff one (the integration step cannot follow it).
+# is drawn from a normal value and an absurdly stiff one (no integration step below max_internal_hz
+# can follow it).
 schema_version: 1
 name: tiny_failing
 seed: 1
@@ -17,6 +18,6 @@ operating_conditions:
   speed_hz: 29
   load_nm: 2
 randomize:
-  bearings.de.hertz_constant: {choice: [5.0e9, 1.0e15]}
+  bearings.de.hertz_constant: {choice: [5.0e9, 1.0e22]}
 splits:
   fractions: {train: 0.5, test: 0.5}

@@ -28,8 +28,10 @@ from datagen.sim.gear_mesh import mesh_stiffness
 from datagen.sim.lpm import GRAVITY, gear_geometry
 from datagen.sim.simulate import Settings, default_scenario, simulate
 from datagen.sim.statics import mass_matrix, operating_point
+from idealised import ideal_overrides
 
 COARSE = {"cms.casing.element_size": 0.03, "cms.casing.element_order": 1, "cms.casing.n_modes": 60}
+IDEAL = ideal_overrides("unsw_spur_gearbox")
 CMS = Settings(fidelity="cms")
 
 
@@ -43,7 +45,9 @@ def fe_cache(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def machine():
-    return load_machine("unsw_spur_gearbox", COARSE)
+    """The idealised gearbox (the fidelities compared on their structure, not on the random
+    transfer path and background of the preset)."""
+    return load_machine("unsw_spur_gearbox", {**IDEAL, **COARSE})
 
 
 def statics(machine, model, load_nm=50.0):
@@ -151,9 +155,9 @@ def test_randomization_perturbs_the_reduced_casing_without_reducing_again(machin
     stiff = perturb(se, dataclasses.replace(c, boundary_stiffness_scale=2.0), np.random.default_rng(0))
     assert np.allclose(stiff.K[:24, :24], 2 * se.K[:24, :24]) and np.array_equal(stiff.K[24:, 24:], se.K[24:, 24:])
     # through the machine: a randomized parameter reaches the simulation, the reduction is reused
-    wobbly = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.frequency_scale": 1.1})
+    wobbly = load_machine("unsw_spur_gearbox", {**IDEAL, **COARSE, "cms.casing.frequency_scale": 1.1})
     assert casing_superelement(wobbly) is casing_superelement(machine)
-    stiffer = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.boundary_stiffness_scale": 2.0})
+    stiffer = load_machine("unsw_spur_gearbox", {**IDEAL, **COARSE, "cms.casing.boundary_stiffness_scale": 2.0})
     nominal = cms_model(machine, np.random.default_rng(0)).model
     modes = [i for i, d in enumerate(nominal.dofs) if d.startswith("casing.mode")]
     hubs = [i for i, d in enumerate(nominal.dofs) if ".pedestal." in d]
@@ -182,7 +186,8 @@ def test_cms_and_lpm_agree_on_the_low_frequency_lines(machine, outer_race, fault
     f0 = getattr(bearing_frequencies(b.n_balls, b.ball_diameter, b.pitch_diameter, np.degrees(b.contact_angle), sp_),
                  line)
     gmf = machine.gears["pinion"].n_teeth * sp_
-    sc = default_scenario(machine, fault)
+    # a ball defect on the rolling track at every turn (no spin-axis wander): the line itself compared
+    sc = default_scenario(machine, fault, {"axis_wander": 0.0} if fault == "bearing_ball" else None)
     recs = outer_race if fault == "bearing_outer_race" else {
         fid: simulate(machine, sc, 1.0, 3, Settings(fidelity=fid)) for fid in ("lpm", "cms")}
     for fid, rec in recs.items():
@@ -317,7 +322,7 @@ def test_imported_casing_matrices_give_the_built_casings_signals(machine, tmp_pa
           for name, p in machine.cms.casing.sensors.items()}
     sensors = {f"cms.casing.sensors.{name}.{key}": label.rpartition(".")[0] if key == "node" else None
                for name, label in at.items() for key in ("node", "x", "y", "z")}
-    imported = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / "casing.npz"),
+    imported = load_machine("unsw_spur_gearbox", {**IDEAL, **COARSE, "cms.casing.matrices": str(tmp_path / "casing.npz"),
                                                   **sensors})
     sc = default_scenario(machine, "bearing_outer_race")
     a, b = (simulate(m, sc, 0.05, 1, CMS) for m in (machine, imported))
@@ -326,10 +331,10 @@ def test_imported_casing_matrices_give_the_built_casings_signals(machine, tmp_pa
 
     hub = {"cms.casing.sensors.casing_above_output_de.x": 0.198, "cms.casing.sensors.casing_above_output_de.y": 0.14,
            "cms.casing.sensors.casing_above_output_de.z": -0.0025}  # the output_de hub centre
-    built = load_machine("unsw_spur_gearbox", {**COARSE, **hub})
+    built = load_machine("unsw_spur_gearbox", {**IDEAL, **COARSE, **hub})
     write_superelement(tmp_path / "cb", casing_superelement(built))  # Matrix Market: no basis
     hubs = {"casing_above_output_de": "output_de.pedestal", "casing_x": "input_de.pedestal"}
-    reduced = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / "cb"), **{
+    reduced = load_machine("unsw_spur_gearbox", {**IDEAL, **COARSE, "cms.casing.matrices": str(tmp_path / "cb"), **{
         f"cms.casing.sensors.{name}.{key}": node if key == "node" else None
         for name, node in hubs.items() for key in ("node", "x", "y", "z")}})
     c, d = (simulate(m, sc, 0.05, 1, CMS) for m in (built, reduced))
@@ -341,7 +346,7 @@ def test_imported_casing_matrices_give_the_built_casings_signals(machine, tmp_pa
     C = modal_damping(se.M, se.K, casing_ratios(built.cms.casing))
     for scale, same in ((1.0, True), (2.0, False)):
         write_superelement(tmp_path / f"cb{scale}", dataclasses.replace(se, C=scale * C, basis=None, full=None))
-        damped = load_machine("unsw_spur_gearbox", {**COARSE, "cms.casing.matrices": str(tmp_path / f"cb{scale}"), **{
+        damped = load_machine("unsw_spur_gearbox", {**IDEAL, **COARSE, "cms.casing.matrices": str(tmp_path / f"cb{scale}"), **{
             f"cms.casing.sensors.{name}.{key}": node if key == "node" else None
             for name, node in hubs.items() for key in ("node", "x", "y", "z")}})
         e = simulate(damped, sc, 0.05, 1, CMS)
@@ -404,7 +409,7 @@ def test_cms_against_a_reference_solver(machine):
     sys.path.insert(0, str(Path(__file__).parent))
     from reference_model import Reference, steady
 
-    machine = load_machine("unsw_spur_gearbox", {**COARSE, **steady("unsw_spur_gearbox")})
+    machine = load_machine("unsw_spur_gearbox", {**IDEAL, **COARSE, **steady("unsw_spur_gearbox")})
     sc = default_scenario(machine, "bearing_outer_race")
     rec = simulate(machine, sc, 0.005, 1, Settings(fidelity="cms", record_forces=True, settle_s=0.0))
     ref = Reference(machine, rec)

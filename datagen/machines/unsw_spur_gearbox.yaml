@@ -41,7 +41,7 @@ gears:
     bore_diameter: {value: 25, unit: mm, source: "[A] shaft diameter"}
     mass: {value: null, unit: kg, source: "[D] solid disc from the geometry"}
     inertia: {value: null, unit: kg*m^2, source: "[D] solid disc from the geometry"}
-    eccentricity: {value: 10, unit: um, source: "[A] radial runout of a ground gear (ISO 1328 grade 6-7), gives shaft-rate sidebands"}
+    eccentricity: {value: 2, unit: um, source: "[A] a precision ground gear (ISO 1328 grade 4-5), below the mesh deflection at 50 N*m (3.7 um); gives shaft-rate sidebands"}
     material: steel
   wheel:
     <<: *gear

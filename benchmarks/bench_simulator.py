@@ -1,10 +1,11 @@
 """Speed and memory of the lumped-parameter simulator on the default machine (figures printed).
 
-    python benchmarks/bench_simulator.py [--duration 10] [--skip-reference] [--skip-memory]
+    python benchmarks/bench_simulator.py [--duration 10] [--skip-reference] [--skip-memory] [--smoke]
 
 Prints: JIT compilation (cold, and loading the cache in a new process); microseconds per integration
-step of the compiled loop at the 192 kHz internal rate and its real-time factor (simulated seconds per
-CPU second, one core), end to end including set-up and decimation; the step's flop count and the
+step of the compiled loop at the internal rate and its real-time factor (simulated seconds per CPU second,
+one core), end to end including set-up and decimation, for the default machine as shipped and idealised
+(without its realism: background, race surfaces, healthy-machine forces, transfer path) in the same run; the step's flop count and the
 fraction of this core's measured peak (single-threaded DGEMM); the ratio to scipy's solve_ivp on the
 same model at matched accuracy (both against a tight-tolerance reference on a short segment); and the
 peak memory of a 60 s recording.
@@ -50,14 +51,15 @@ def jit_warmup() -> None:
 
 def step_flops(system, machine) -> int:
     """Floating-point operations of one step of :func:`datagen.sim.integrate.run_block`: predictor and
-    corrector per mode, readout and projection (real rows over [Re z; Im z]), ~17 per ball, the
-    mesh, the tangent correction, the sensor rows."""
-    m, n_r, n_c, n_s = len(system.lam), system.R.shape[0], system.P.shape[1], system.S.shape[0]
+    corrector per mode, readout and projection of the nonlinear forces (real rows over [Re z; Im z]),
+    the external forces' modal input, ~17 per ball and ~30 more for its race-surface lookups, the mesh,
+    the tangent correction, the sensor rows."""
+    m, n_r, n_s = len(system.lam), system.R.shape[0], system.S.shape[0]
     n_m = len(machine.meshes)
     n_g = 2 * len(machine.bearings) + n_m
     balls = sum(b.n_rows * b.n_balls for b in machine.bearings.values())
-    return (14 * m + 4 * m * n_r + 17 * balls + 20 * n_m + 2 * n_g * n_g + 4 * m * n_c + 10 * m
-            + n_s * (4 * m + 2 * n_c))
+    return (14 * m + 4 * m * n_r + 47 * balls + 20 * n_m + 2 * n_g * n_g + 4 * m * n_g + 12 * m
+            + n_s * (4 * m + 2 * n_g))
 
 
 def peak_gflops() -> float:
@@ -96,18 +98,26 @@ def timed_simulate(machine, scenario, duration, seed=0, settings=Settings()):
     return rec, sum(calls), steps, wall, cpu
 
 
-def kernel_speed(duration: float) -> None:
-    m = load_machine()
-    for fault in ("healthy", "bearing_outer_race", "gear_crack"):
-        sc = default_scenario(m, fault)
-        simulate(m, sc, 0.05, 0)  # compile / load the cache
-        rec, loop, steps, wall, cpu = timed_simulate(m, sc, duration)
-        us = loop / steps * 1e6
-        fl = step_flops(rec.diagnostics["modal"], m)
-        print(f"{fault:20s} {len(rec.diagnostics['operating_point'].model.dofs)} DOF, {len(rec.diagnostics['modal'].lam)} modes: "
-              f"{us:.3f} us/step (~{steps} steps at {rec.fs * 4 / 1e3:.0f} kHz), loop {duration / loop:.1f}x real time, "
-              f"end to end {duration / cpu:.1f}x real time on one core ({cpu:.2f} s CPU, {wall:.2f} s wall); "
-              f"{fl} flop/step = {fl / us / 1e3:.2f} GFLOP/s")
+def kernel_speed(duration: float, machines=(("default", {}), ("idealised", None))) -> None:
+    """The default machine as shipped and idealised (no background, race surfaces, healthy-machine
+    forces, transfer path: the model before the realism work), in the same run."""
+    sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tests"))
+    from idealised import ideal_overrides  # noqa: E402
+
+    for label, overrides in machines:
+        m = load_machine("unsw_spur_gearbox", ideal_overrides("unsw_spur_gearbox") if overrides is None else overrides)
+        for fault in ("healthy", "bearing_outer_race", "gear_crack"):
+            sc = default_scenario(m, fault)
+            simulate(m, sc, 0.05, 0)  # compile / load the cache
+            rec, loop, steps, wall, cpu = timed_simulate(m, sc, duration)
+            us = loop / steps * 1e6
+            fl = step_flops(rec.diagnostics["modal"], m)
+            ovs = rec.params["settings"]["oversampling"]
+            print(f"{label:9s} {fault:20s} {len(rec.diagnostics['operating_point'].model.dofs)} DOF, "
+                  f"{len(rec.diagnostics['modal'].lam)} modes: {us:.3f} us/step (~{steps} steps at "
+                  f"{rec.fs * ovs / 1e3:.0f} kHz), loop {duration / loop:.1f}x real time, end to end "
+                  f"{duration / cpu:.1f}x real time on one core ({cpu:.2f} s CPU, {wall:.2f} s wall); "
+                  f"{fl} flop/step = {fl / us / 1e3:.2f} GFLOP/s")
     peak = peak_gflops()
     print(f"single-core DGEMM peak here: {peak:.1f} GFLOP/s -> the loop runs at {fl / us / 1e3 / peak:.1%} of it")
 
@@ -117,9 +127,9 @@ def reference_ratio(segment: float = 0.05) -> None:
     time it needs to match the accuracy of the compiled loop, both measured against solve_ivp at
     rtol 1e-10 with steps no longer than the loop's."""
     sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tests"))
-    from reference_model import Reference, rel_rms  # noqa: E402
+    from reference_model import Reference, rel_rms, steady  # noqa: E402
 
-    m = load_machine("bearing_rig")
+    m = load_machine("bearing_rig", steady("bearing_rig"))
     sc = default_scenario(m, "bearing_outer_race")
     settings = Settings(record_forces=True, settle_s=0.0)
     simulate(m, sc, segment, 1, settings)
@@ -159,9 +169,14 @@ def main():
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--skip-reference", action="store_true")
     ap.add_argument("--skip-memory", action="store_true")
+    ap.add_argument("--smoke", action="store_true", help="a quick run of every measurement, figures meaningless")
     a = ap.parse_args()
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, {os.cpu_count()} cores; "
           f"max RSS so far {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    if a.smoke:
+        kernel_speed(0.02)
+        reference_ratio(0.002)
+        return
     jit_warmup()
     kernel_speed(a.duration)
     if not a.skip_reference:

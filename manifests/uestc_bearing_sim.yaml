@@ -34,8 +34,10 @@ classes:
   - {name: healthy, type: healthy}
   # EDM slot 0.55 mm wide (along the rolling direction), 1 mm deep; anywhere on the rotating inner ring
   - {name: inner_race, type: bearing_inner_race, bearing: test, size_mm: {uniform: [0.4, 0.8]}, depth_mm: {uniform: [0.5, 1.0]}, angle_deg: {uniform: [0, 360]}}
-  # the outer-race slot's position relative to the (gravity) load zone is not stated: around it and beyond
-  - {name: outer_race, type: bearing_outer_race, bearing: test, size_mm: {uniform: [0.4, 0.8]}, depth_mm: {uniform: [0.5, 1.0]}, angle_deg: {uniform: [-120, 120]}}
+  # the outer-race slot's position relative to the (gravity) load zone is not stated: around it and
+  # beyond. With no load the zone is narrow and about half of the positions never meet a ball
+  # (min_fault_visibility drops them), hence the larger count: about 75 are written
+  - {name: outer_race, count: 140, type: bearing_outer_race, bearing: test, size_mm: {uniform: [0.4, 0.8]}, depth_mm: {uniform: [0.5, 1.0]}, angle_deg: {uniform: [-120, 120]}}
   # pit 3 mm in diameter x 5 mm deep on one ball
   - {name: ball, type: bearing_ball, bearing: test, size_mm: {uniform: [1.0, 3.0]}, depth_mm: {uniform: [1.0, 4.5]}}   # 5 mm stated; the validator bounds it below the ball radius
 

@@ -1,0 +1,203 @@
+"""Simulated to measured: train a classifier on simulated recordings only, evaluate it on a public
+measured data set. Used for docs/realism.md.
+
+    python docs/scripts/sim_to_real.py uestc --data PATH/UESTC-Bearing-Dataset --work runs/s2r-uestc
+    python docs/scripts/sim_to_real.py mfpt  --data PATH/MFPT --work runs/s2r-mfpt
+
+``--data`` is your download of the public data (nothing here points to a particular machine):
+
+- ``uestc``: a clone of https://github.com/ChangLiu2024/UESTC-Bearing-Dataset (C. Liu et al.); every
+  ``<N|I|O|B>_<rpm>_<part>.mat`` below it is imported (variable ``Data``, ``SampleFrequency``). The shaft
+  speed of each file is estimated from its 1X line (the nominal rpm is the motor's, the 1X lies up to
+  about 8 % off it). ``Data`` is taken as the accelerometer voltage and scaled to m/s^2 with the
+  stated 10.22 mV/(m/s^2) (``--scale``, an assumption: the data set does not state the unit).
+- ``mfpt``: the MFPT Society's bearing fault data (data owner Eric Bechhoefer, CC BY-NC-SA 4.0), either
+  the original archive or the MathWorks re-packaging; every ``InnerRaceFault_vload_*.mat`` and
+  ``OuterRaceFault_vload_*.mat`` below it is imported (``bearing.gs`` in g, ``bearing.sr``; 25 Hz).
+
+Steps, each skipped when its output is already in ``--work``:
+
+1. ``datagen build manifests/<uestc|mfpt>_bearing_sim.yaml`` into ``--sim`` (default ``WORK/sim``);
+2. ``datagen import`` of the measured files (a CSV listing with a label and speed per file) into
+   ``WORK/real``, all in the ``test`` split;
+3. ``python -m training.train --model wdcnn`` on the simulated data (model selection on its
+   validation split only: the measured data takes no part);
+4. ``python -m training.evaluate`` on every measured recording into ``WORK/eval``;
+5. ``datagen realism SIM REAL --out WORK/realism``;
+
+then it prints the balanced accuracy (mean per-class recall) per window and per recording, the
+per-class recall and the confusion matrices, and writes them to ``WORK/summary.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[2]
+
+UESTC_CLASSES = {"N": ("healthy", "healthy"), "I": ("inner_race", "bearing_inner_race"),
+                 "O": ("outer_race", "bearing_outer_race"), "B": ("ball", "bearing_ball")}
+UESTC_FILE = re.compile(r"^([NIOB])_(\d+)_(\d+)\.mat$")
+UESTC_SCALE = 1 / 10.22e-3  # m/s^2 per volt: the stated 10.22 mV/(m/s^2)
+MFPT_FILE = re.compile(r"^(Inner|Outer)RaceFault_vload_(\d+)\.mat$")
+G = 9.80665
+
+
+def run(cmd: list[str]) -> None:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(REPO)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    print("+", " ".join(str(c) for c in cmd), flush=True)
+    subprocess.run([str(c) for c in cmd], check=True, env=env, cwd=REPO)
+
+
+def shaft_speed(x: np.ndarray, fs: float, nominal_hz: float, spread: float = 0.12) -> float:
+    """The 1X of a recording: the frequency within +-``spread`` of ``nominal_hz`` that maximises the
+    summed log-spectrum at 1X and 2X (0.01 Hz grid, Hann-windowed spectrum of the whole recording)."""
+    x = np.asarray(x, float) - np.mean(x)
+    spec = np.abs(np.fft.rfft(x * np.hanning(len(x))))
+    df = fs / len(x)
+    grid = np.arange(nominal_hz * (1 - spread), nominal_hz * (1 + spread), 0.01)
+
+    def level(f):  # the largest bin within one bin of f
+        i = np.rint(f / df).astype(int)
+        return np.log(np.maximum.reduce([spec[i - 1], spec[i], spec[i + 1]]) + 1e-30)
+
+    return float(grid[np.argmax(level(grid) + 0.5 * level(2 * grid))])
+
+
+def uestc_listing(data: Path, listing: Path) -> int:
+    from scipy.io import loadmat
+
+    rows = []
+    for path in sorted(data.rglob("*.mat")):
+        m = UESTC_FILE.match(path.name)
+        if not m:
+            continue
+        label, fault_type = UESTC_CLASSES[m.group(1)]
+        rpm = float(m.group(2))
+        mat = loadmat(path)
+        fs = float(np.ravel(mat["SampleFrequency"])[0])
+        speed = shaft_speed(mat["Data"].ravel(), fs, rpm / 60)
+        rows.append({"file": str(path.resolve()), "label": label, "fault_type": fault_type,
+                     "speed_hz": f"{speed:.3f}", "motor_rpm": int(rpm), "part": int(m.group(3))})
+        print(f"  {path.name}: {label}, motor {rpm:.0f} rpm ({rpm / 60:.2f} Hz), 1X {speed:.2f} Hz "
+              f"({100 * (speed / (rpm / 60) - 1):+.1f} %)")
+    _write_listing(listing, rows)
+    return len(rows)
+
+
+def mfpt_listing(data: Path, listing: Path) -> int:
+    rows = []
+    for path in sorted(data.rglob("*.mat")):
+        m = MFPT_FILE.match(path.name)
+        if not m:
+            continue
+        label = f"{m.group(1).lower()}_race"
+        rows.append({"file": str(path.resolve()), "label": label, "fault_type": f"bearing_{label}",
+                     "speed_hz": "25", "vload": int(m.group(2))})
+    _write_listing(listing, rows)
+    return len(rows)
+
+
+def _write_listing(listing: Path, rows: list[dict]) -> None:
+    if not rows:
+        raise SystemExit(f"no recording found under the --data folder")
+    listing.parent.mkdir(parents=True, exist_ok=True)
+    with open(listing, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def balanced(metrics: dict) -> float:
+    recalls = [r for r in metrics["per_class_recall"].values() if r is not None]
+    return float(np.mean(recalls))
+
+
+def print_metrics(title: str, m: dict) -> None:
+    names = m["label_names"]
+    print(f"\n{title}: n = {m['n']}, accuracy {m['accuracy']:.3f}, balanced accuracy {balanced(m):.3f}, "
+          f"macro-F1 {m['macro_f1']:.3f}")
+    print("  recall: " + ", ".join(f"{k} {v:.3f}" for k, v in m["per_class_recall"].items() if v is not None))
+    width = max(len(n) for n in names) + 2
+    print("  confusion (rows true, columns predicted):")
+    print(" " * (width + 2) + "".join(f"{n:>{width}}" for n in names))
+    for n, row in zip(names, m["confusion_matrix"]):
+        if sum(row):
+            print(f"  {n:<{width}}" + "".join(f"{v:>{width}}" for v in row))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("source", choices=("uestc", "mfpt"), help="which public data set")
+    p.add_argument("--data", type=Path, required=True, help="folder of the downloaded data set (searched recursively)")
+    p.add_argument("--work", type=Path, required=True, help="output folder, e.g. runs/s2r-uestc")
+    p.add_argument("--sim", type=Path, help="simulated dataset (default WORK/sim, built from the manifest if missing)")
+    p.add_argument("--manifest", type=Path, help="default manifests/<source>_bearing_sim.yaml")
+    p.add_argument("--jobs", type=int, default=2, help="build jobs (default %(default)s)")
+    p.add_argument("--epochs", type=int, default=30)
+    p.add_argument("--patience", type=int, default=10)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--scale", type=float, help="signal factor to m/s^2 (default: UESTC 1/10.22e-3, MFPT 9.80665)")
+    p.add_argument("--no-realism", action="store_true", help="skip datagen realism")
+    a = p.parse_args(argv)
+
+    work = a.work.resolve()
+    sim = (a.sim or work / "sim").resolve()
+    manifest = (a.manifest or REPO / "manifests" / f"{a.source}_bearing_sim.yaml").resolve()
+    real, run_dir, eval_dir = work / "real", work / "run", work / "eval"
+    datagen = [sys.executable, "-m", "datagen.cli"]
+
+    if not (sim / "dataset_info.json").exists() and not any(sim.glob("*.json")):
+        run(datagen + ["build", manifest, "--jobs", a.jobs, "--out", sim, "--quiet"])
+
+    if not real.exists():
+        listing = work / "listing.csv"
+        print(f"measured recordings under {a.data}:")
+        if a.source == "uestc":
+            n = uestc_listing(a.data, listing)
+            opts = ["--key", "Data", "--fs-key", "SampleFrequency", "--load-nm", "0",
+                    "--scale", a.scale or UESTC_SCALE]
+        else:
+            n = mfpt_listing(a.data, listing)
+            opts = ["--key", "bearing.gs", "--fs-key", "bearing.sr", "--load-nm", "0", "--scale", a.scale or G]
+        print(f"  {n} files")
+        run(datagen + ["import", "--list", listing, "--out", real, "--name", f"{a.source}_measured"] + opts)
+
+    if not (run_dir / "model.pt").exists():
+        run([sys.executable, "-m", "training.train", "--data", sim, "--model", "wdcnn", "--out", run_dir,
+             "--epochs", a.epochs, "--patience", a.patience, "--seed", a.seed, "--device", "cpu", "--quiet"])
+    run([sys.executable, "-m", "training.evaluate", "--checkpoint", run_dir / "model.pt", "--data", real,
+         "--out", eval_dir, "--device", "cpu", "--quiet"])
+    if not a.no_realism:
+        run(datagen + ["realism", sim, real, "--out", work / "realism"])
+
+    val = json.loads((run_dir / "metrics.json").read_text())
+    m = json.loads((eval_dir / "metrics.json").read_text())
+    print_metrics("simulated validation split (model selection), per window", val.get("validation", val))
+    print_metrics("measured, per window", m)
+    print_metrics("measured, per recording", m["recording"])
+    for r in csv.DictReader(open(eval_dir / "predictions.csv")):
+        print(f"  {r['sample_id']}: {r['true']} -> {r['predicted']} ({float(r['probability']):.2f}, {r['windows']} windows)")
+    summary = {"source": a.source, "simulated": str(sim), "measured": str(real),
+               "window": {"balanced_accuracy": balanced(m), "accuracy": m["accuracy"],
+                          "per_class_recall": m["per_class_recall"], "confusion_matrix": m["confusion_matrix"]},
+               "recording": {"balanced_accuracy": balanced(m["recording"]), "accuracy": m["recording"]["accuracy"],
+                             "per_class_recall": m["recording"]["per_class_recall"],
+                             "confusion_matrix": m["recording"]["confusion_matrix"]},
+               "label_names": m["label_names"]}
+    (work / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(f"\nwrote {work / 'summary.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

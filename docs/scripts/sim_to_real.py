@@ -23,7 +23,11 @@ Steps, each skipped when its output is already in ``--work``:
 3. ``python -m training.train --model wdcnn`` on the simulated data (model selection on its
    validation split only: the measured data takes no part);
 4. ``python -m training.evaluate`` on every measured recording into ``WORK/eval``;
-5. ``datagen realism SIM REAL --out WORK/realism``;
+5. ``datagen realism SIM SEGMENTS --out WORK/realism``, where SEGMENTS (``WORK/real_segments``) holds
+   each measured recording cut into pieces as long as the simulated recordings (``--segment``, 1 s; up
+   to ``--segments-per-file`` of them, spread over the file): the envelope-line prominence, the crest
+   factor and the kurtosis depend on the length analysed (a line's prominence over the spectral floor
+   grows about as the square root of it), so the two sides are compared at the same length;
 
 then it prints the balanced accuracy (mean per-class recall) per window and per recording, the
 per-class recall and the confusion matrices, and writes them to ``WORK/summary.json``.
@@ -42,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO))
 
 UESTC_CLASSES = {"N": ("healthy", "healthy"), "I": ("inner_race", "bearing_inner_race"),
                  "O": ("outer_race", "bearing_outer_race"), "B": ("ball", "bearing_ball")}
@@ -117,6 +122,30 @@ def _write_listing(listing: Path, rows: list[dict]) -> None:
         w.writerows(rows)
 
 
+def segment_listing(listing: Path, out: Path, seconds: float, per_file: int, fs_key: str, key: str) -> Path:
+    """Cut every recording of ``listing`` into up to ``per_file`` pieces of ``seconds``, evenly spread
+    over the file, saved as .npy (raw values: the import applies the same scale); returns their listing."""
+    from datagen.dataset.importers import pick_signal, read_variables
+
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for r in csv.DictReader(open(listing)):
+        variables, _, _ = read_variables(r["file"])
+        x, _ = pick_signal(variables, key, None, r["file"])
+        fs = float(np.ravel(variables[fs_key])[0])
+        n = int(round(seconds * fs))
+        k = min(per_file, len(x) // n)
+        for j, start in enumerate(np.linspace(0, len(x) - n, k).astype(int) if k > 1 else [0][:k]):
+            stem = Path(r["file"]).stem
+            path = out / f"{stem}_seg{j}.npy"
+            np.save(path, np.asarray(x[start:start + n], np.float64))
+            rows.append({"file": str(path), "label": r["label"], "fault_type": r["fault_type"],
+                         "speed_hz": r["speed_hz"], "fs_hz": fs, "sample_id": path.stem, "start_s": start / fs})
+    seg_listing = out / "listing.csv"
+    _write_listing(seg_listing, rows)
+    return seg_listing
+
+
 def balanced(metrics: dict) -> float:
     recalls = [r for r in metrics["per_class_recall"].values() if r is not None]
     return float(np.mean(recalls))
@@ -148,6 +177,9 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--scale", type=float, help="signal factor to m/s^2 (default: UESTC 1/10.22e-3, MFPT 9.80665)")
     p.add_argument("--no-realism", action="store_true", help="skip datagen realism")
+    p.add_argument("--segment", type=float, default=1.0, help="length of the measured pieces for realism, s "
+                   "(default %(default)s, the simulated recordings' length)")
+    p.add_argument("--segments-per-file", type=int, default=4, help="default %(default)s")
     a = p.parse_args(argv)
 
     work = a.work.resolve()
@@ -156,19 +188,20 @@ def main(argv=None) -> int:
     real, run_dir, eval_dir = work / "real", work / "run", work / "eval"
     datagen = [sys.executable, "-m", "datagen.cli"]
 
-    if not (sim / "dataset_info.json").exists() and not any(sim.glob("*.json")):
+    if not (sim / "dataset.json").exists():
         run(datagen + ["build", manifest, "--jobs", a.jobs, "--out", sim, "--quiet"])
 
+    key, fs_key = ("Data", "SampleFrequency") if a.source == "uestc" else ("bearing.gs", "bearing.sr")
+    scale = a.scale or (UESTC_SCALE if a.source == "uestc" else G)
     if not real.exists():
         listing = work / "listing.csv"
         print(f"measured recordings under {a.data}:")
         if a.source == "uestc":
             n = uestc_listing(a.data, listing)
-            opts = ["--key", "Data", "--fs-key", "SampleFrequency", "--load-nm", "0",
-                    "--scale", a.scale or UESTC_SCALE]
+            opts = ["--key", "Data", "--fs-key", "SampleFrequency", "--load-nm", "0", "--scale", scale]
         else:
             n = mfpt_listing(a.data, listing)
-            opts = ["--key", "bearing.gs", "--fs-key", "bearing.sr", "--load-nm", "0", "--scale", a.scale or G]
+            opts = ["--key", "bearing.gs", "--fs-key", "bearing.sr", "--load-nm", "0", "--scale", scale]
         print(f"  {n} files")
         run(datagen + ["import", "--list", listing, "--out", real, "--name", f"{a.source}_measured"] + opts)
 
@@ -178,7 +211,13 @@ def main(argv=None) -> int:
     run([sys.executable, "-m", "training.evaluate", "--checkpoint", run_dir / "model.pt", "--data", real,
          "--out", eval_dir, "--device", "cpu", "--quiet"])
     if not a.no_realism:
-        run(datagen + ["realism", sim, real, "--out", work / "realism"])
+        segments = work / "real_segments"
+        if not segments.exists():
+            seg_listing = segment_listing(work / "listing.csv", work / "segments", a.segment, a.segments_per_file,
+                                          fs_key, key)
+            run(datagen + ["import", "--list", seg_listing, "--out", segments, "--name", f"{a.source}_measured_{a.segment:g}s",
+                           "--load-nm", "0", "--scale", scale])
+        run(datagen + ["realism", sim, segments, "--out", work / "realism", "--max-per-class", "40"])
 
     val = json.loads((run_dir / "metrics.json").read_text())
     m = json.loads((eval_dir / "metrics.json").read_text())

@@ -226,7 +226,7 @@ def test_safe_load_refuses_python_tags(tmp_path):
 
 
 def test_unknown_preset_and_missing_file(tmp_path):
-    with pytest.raises(MachineError, match="unknown machine preset 'nope'; presets: bearing_rig, unsw_spur_gearbox"):
+    with pytest.raises(MachineError, match="unknown machine preset 'nope'; presets: bearing_rig, mfpt_rig, uestc_rig, unsw_spur_gearbox"):
         load_machine("nope")
     with pytest.raises(MachineError, match="cannot read machine file"):
         load_machine(str(tmp_path / "missing.yaml"))

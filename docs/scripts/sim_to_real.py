@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import fnmatch
 import json
 import os
 import re
@@ -78,14 +79,18 @@ def shaft_speed(x: np.ndarray, fs: float, nominal_hz: float, spread: float = 0.1
     return float(grid[np.argmax(level(grid) + 0.5 * level(2 * grid))])
 
 
-def uestc_listing(data: Path, listing: Path) -> int:
+def _files(data: Path, pattern: re.Pattern, include: list[str] | None):
+    for path in sorted(data.rglob("*.mat")):
+        m = pattern.match(path.name)
+        if m and (not include or any(fnmatch.fnmatch(path.name, g) for g in include)):
+            yield path, m
+
+
+def uestc_listing(data: Path, listing: Path, include=None) -> int:
     from scipy.io import loadmat
 
     rows = []
-    for path in sorted(data.rglob("*.mat")):
-        m = UESTC_FILE.match(path.name)
-        if not m:
-            continue
+    for path, m in _files(data, UESTC_FILE, include):
         label, fault_type = UESTC_CLASSES[m.group(1)]
         rpm = float(m.group(2))
         mat = loadmat(path)
@@ -99,12 +104,9 @@ def uestc_listing(data: Path, listing: Path) -> int:
     return len(rows)
 
 
-def mfpt_listing(data: Path, listing: Path) -> int:
+def mfpt_listing(data: Path, listing: Path, include=None) -> int:
     rows = []
-    for path in sorted(data.rglob("*.mat")):
-        m = MFPT_FILE.match(path.name)
-        if not m:
-            continue
+    for path, m in _files(data, MFPT_FILE, include):
         label = f"{m.group(1).lower()}_race"
         rows.append({"file": str(path.resolve()), "label": label, "fault_type": f"bearing_{label}",
                      "speed_hz": "25", "vload": int(m.group(2))})
@@ -168,6 +170,8 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("source", choices=("uestc", "mfpt"), help="which public data set")
     p.add_argument("--data", type=Path, required=True, help="folder of the downloaded data set (searched recursively)")
+    p.add_argument("--include", nargs="+", metavar="GLOB", help="import only the files whose name matches one of "
+                   "these patterns, e.g. '*_1.mat' '*_1000_2.mat' (default: all)")
     p.add_argument("--work", type=Path, required=True, help="output folder, e.g. runs/s2r-uestc")
     p.add_argument("--sim", type=Path, help="simulated dataset (default WORK/sim, built from the manifest if missing)")
     p.add_argument("--manifest", type=Path, help="default manifests/<source>_bearing_sim.yaml")
@@ -197,10 +201,10 @@ def main(argv=None) -> int:
         listing = work / "listing.csv"
         print(f"measured recordings under {a.data}:")
         if a.source == "uestc":
-            n = uestc_listing(a.data, listing)
+            n = uestc_listing(a.data, listing, a.include)
             opts = ["--key", "Data", "--fs-key", "SampleFrequency", "--load-nm", "0", "--scale", scale]
         else:
-            n = mfpt_listing(a.data, listing)
+            n = mfpt_listing(a.data, listing, a.include)
             opts = ["--key", "bearing.gs", "--fs-key", "bearing.sr", "--load-nm", "0", "--scale", scale]
         print(f"  {n} files")
         run(datagen + ["import", "--list", listing, "--out", real, "--name", f"{a.source}_measured"] + opts)

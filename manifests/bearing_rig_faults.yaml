@@ -71,7 +71,7 @@ randomize:
   sensors.*.path.n_modes: {choice: [6, 9, 12, 16, 20]}
   sensors.*.path.f_min: {uniform: [500, 1500]}
   sensors.*.path.damping_ratio: {uniform: [0.01, 0.06]}
-  sensors.*.path.direct: {uniform: [0.05, 0.5]}
+  sensors.*.path.gain: {log_uniform: [0.5, 8]}
   sensors.*.path.cross_coupling: {uniform: [0.2, 1.0]}
   sensors.*.mount_frequency: {uniform: ["5 kHz", "30 kHz"]}
 

@@ -150,7 +150,7 @@ def test_out_of_range_values_name_their_path():
         "shafts.input.length": ("-1 mm", "must be > 0"),
         "shafts.input.unbalance": ("-1 g*mm", "must be >= 0"),
         "background.force_density": (-1, "must be >= 0"),
-        "sensors.casing_x.path.direct": (1.5, "must be in [0, 1]"),
+        "sensors.casing_x.path.gain": (-1, "must be >= 0"),
         "sensors.casing_x.adc_bits": (4, "must be 0 (off) or in [8, 32]"),
         "bearings.input_de.surface.waviness_orders": (1, "must be >= 2"),
     }

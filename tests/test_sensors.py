@@ -89,27 +89,41 @@ def _response(path, fs, freqs, n=2**16, cross=0.0):
     return np.array(out)
 
 
-def test_path_mode_transmissibility_closed_form():
-    """One mode, no direct share: the base-excitation transmissibility |(2 zeta r i + 1) / (1 - r^2 + 2 zeta r i)|."""
-    fs, f_n, zeta = 192e3, 3000.0, 0.05
+def test_path_mode_closed_form():
+    """One mode of participation g: ``1 + g R(i w)`` with the relative motion of a base-excited
+    oscillator ``R = -r^2 / (1 - r^2 + 2 i zeta r)``: rigid below the mode, 1 + g / (2 zeta) at it,
+    1 - g ... 1 + g above it (the accelerance rises over the mode)."""
+    fs, f_n, zeta, g = 192e3, 3000.0, 0.05, 2.0
     sensor = Sensor("de.pedestal", path=TransferPath(n_modes=1, f_min=f_n, f_max=f_n, damping_ratio=zeta,
-                                                      damping_spread=0.0, participation_spread=0.0, direct=0.0))
+                                                      damping_spread=0.0, participation_spread=0.0, gain=g))
     path = PathFilter(sensor, fs, np.random.default_rng(0))
-    freqs = np.array([300.0, 2000.0, 3000.0, 6000.0])
+    freqs = np.array([100.0, 2000.0, 3000.0, 12000.0])
     r = freqs / f_n
-    expected = np.abs((1 + 2j * zeta * r) / (1 - r**2 + 2j * zeta * r))
+    expected = np.abs(1 - g * r**2 / (1 - r**2 + 2j * zeta * r))
     assert np.allclose(_response(path, fs, freqs), expected, rtol=0.01)
-    assert expected[2] > 9  # the resonance is there, about 1 / (2 zeta)
+    assert expected[2] > 9 and expected[0] == pytest.approx(1.0, abs=0.01)
+
+
+def test_mount_resonance_closed_form():
+    """The mounting: the transmissibility ``|(1 + 2 i zeta r) / (1 - r^2 + 2 i zeta r)|``."""
+    fs, f_m, zeta = 192e3, 8000.0, 0.05
+    path = PathFilter(Sensor("de.pedestal", mount_frequency=f_m, mount_damping_ratio=zeta), fs,
+                      np.random.default_rng(0))
+    freqs = np.array([500.0, 8000.0, 20000.0])
+    r = freqs / f_m
+    expected = np.abs((1 + 2j * zeta * r) / (1 - r**2 + 2j * zeta * r))
+    got = _response(path, fs, freqs)
+    assert np.allclose(got[:2], expected[:2], rtol=0.01)
+    assert got[2] == pytest.approx(expected[2], rel=0.1)  # the bilinear transform's warping far above the mode
 
 
 def test_path_draws_per_recording_and_keeps_the_rigid_transmission():
     fs = 192e3
-    sensor = Sensor("de.pedestal", path=TransferPath(n_modes=10, f_min=1e3, f_max=20e3, direct=0.3),
-                    mount_frequency=30e3)
+    sensor = Sensor("de.pedestal", path=TransferPath(n_modes=10, f_min=1e3, f_max=20e3, gain=3.0))
     a, b = PathFilter(sensor, fs, np.random.default_rng(1)), PathFilter(sensor, fs, np.random.default_rng(2))
     assert not np.allclose(a.freqs, b.freqs)
     assert np.all((a.freqs >= 1e3) & (a.freqs <= 20e3))
-    assert a.direct + a.shares.sum() == pytest.approx(1.0)
+    assert a.shares.sum() == pytest.approx(3.0)
     assert _response(a, fs, [20.0])[0] == pytest.approx(1.0, rel=1e-3)  # 1 well below every mode
     gains = _response(a, fs, np.geomspace(1.2e3, 18e3, 40))
     assert gains.max() > 3 * gains.min()  # resonances and antiresonances: no flat path
@@ -120,15 +134,15 @@ def test_path_draws_per_recording_and_keeps_the_rigid_transmission():
 
 def test_path_cross_coupling_mixes_the_perpendicular_motion():
     fs = 192e3
-    path = TransferPath(n_modes=4, f_min=2e3, f_max=2e3, damping_spread=0.0, direct=0.0, cross_coupling=1.0)
+    path = TransferPath(n_modes=4, f_min=2e3, f_max=2e3, damping_spread=0.0, cross_coupling=1.0)
     p = PathFilter(Sensor("de.pedestal", path=path), fs, np.random.default_rng(4))
     n = 2**15
     x = np.sin(2 * np.pi * 2e3 * np.arange(n) / fs)
     y = p(np.zeros(n), x)  # motion across the sensor axis only
-    zeta = 0.03  # at resonance the transmissibility is sqrt(1 + 4 zeta^2) / (2 zeta)
-    expected = np.sqrt(1 + 4 * zeta**2) / (2 * zeta) * abs(np.sum(p.shares * np.sin(p.angles)))
+    zeta = 0.03  # at resonance the relative motion is 1 / (2 zeta) of the base's
+    expected = 1 / (2 * zeta) * abs(np.sum(p.shares * np.sin(p.angles)))
     assert np.std(y[n // 2:]) * np.sqrt(2) == pytest.approx(expected, rel=0.02)
-    no_cross = PathFilter(Sensor("de.pedestal", path=TransferPath(n_modes=4, f_min=2e3, f_max=2e3, direct=0.0)),
+    no_cross = PathFilter(Sensor("de.pedestal", path=TransferPath(n_modes=4, f_min=2e3, f_max=2e3)),
                           fs, np.random.default_rng(4))
     assert np.max(np.abs(no_cross(np.zeros(n), x))) == 0.0
 

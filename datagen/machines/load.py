@@ -128,7 +128,7 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "damping_ratio": ("dimensionless", _Rule(lambda v: 0 < v < 1, "must be in (0, 1)")),
         "damping_spread": ("dimensionless", NON_NEGATIVE),
         "participation_spread": ("dimensionless", NON_NEGATIVE),
-        "direct": ("dimensionless", _Rule(lambda v: 0 <= v <= 1, "must be in [0, 1]")),
+        "gain": ("dimensionless", NON_NEGATIVE),
         "cross_coupling": ("dimensionless", _Rule(lambda v: 0 <= v <= 1, "must be in [0, 1]")),
     },
     Motor: {

@@ -156,7 +156,7 @@ class Casing:
 class TransferPath:
     """Structural modes between the node and the accelerometer, drawn per recording from these ranges:
     ``n_modes`` frequencies log-uniform in ``[f_min, f_max]``, damping ratios log-normal about
-    ``damping_ratio``, participations log-normal (``participation_spread``) sharing ``1 - direct``,
+    ``damping_ratio``, participations log-normal (``participation_spread``) adding up to ``gain``,
     each mode driven along a direction up to ``cross_coupling`` x 90 deg off the sensor's axis."""
 
     n_modes: int = 0
@@ -165,7 +165,7 @@ class TransferPath:
     damping_ratio: float = 0.03  # median
     damping_spread: float = 0.4  # std of ln(damping ratio)
     participation_spread: float = 1.0  # std of ln(participation)
-    direct: float = 1.0  # share of the node's own acceleration (1: no modes)
+    gain: float = 1.0  # sum of the participations: the sensor's accelerance above the modes is 1 + gain
     cross_coupling: float = 0.0  # modes lean off the sensor axis by up to this fraction of 90 deg
 
 

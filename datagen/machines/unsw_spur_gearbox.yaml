@@ -150,7 +150,7 @@ sensors:
       damping_ratio: {value: 0.02, unit: "-", source: "[A] as the casing modes"}
       damping_spread: {value: 0.4, unit: "-", source: "[A]"}
       participation_spread: {value: 1.0, unit: "-", source: "[A]"}
-      direct: {value: 0.4, unit: "-", source: "[A] share of the housing motion that reaches the sensor rigidly"}
+      gain: {value: 2, unit: "-", source: "[A] the housing's accelerance above its modes over the rigid transmission, minus 1 (measured housings rise 6-20 dB over 1-10 kHz)"}
       cross_coupling: {value: 0.5, unit: "-", source: "[A] casing modes are not aligned with the sensor axis"}
     mount_frequency: {value: 28, unit: kHz, source: "[R] stud mounting, 25-35 kHz"}
     mount_damping_ratio: {value: 0.03, unit: "-", source: "[R] Q 10-30"}

@@ -67,35 +67,37 @@ class PathFilter:
     """The structure between a node and its accelerometer and the accelerometer's mounting, as a
     linear filter at the internal rate ``fs``, applied block by block (state carried).
 
-    ``y = H_mount(s) (direct x + sum_k p_k H_k(s) (cos b_k x + sin b_k x_cross))``: each mode is
-    driven by the node's motion along its own direction ``b_k`` off the sensor axis (uniform within
-    ``+-cross_coupling 90 deg``), with the base-excitation transmissibility ``H_k(s) = (2 zeta_k w_k s + w_k^2) / (s^2 + 2 zeta_k w_k s + w_k^2)`` (1 at low
-    frequency: the participations ``p_k`` share ``1 - direct``, so the rigid transmission is kept),
-    the mounting resonance of the same form. Modes are drawn per recording from the sensor's
-    :class:`~datagen.machines.schema.TransferPath` ranges with ``rng``: frequencies log-uniform in
-    ``[f_min, min(f_max, 0.45 fs)]``, damping ratios and participations log-normal. Each biquad is
-    the bilinear transform pre-warped at its own frequency. The path is taken as light: it does
-    not load the node (no reaction on the model)."""
+    ``y = H_mount(s) (x + sum_k p_k R_k(s) (cos b_k x + sin b_k x_cross))``: the node's motion
+    ``x`` along the sensor axis reaches it rigidly, and each structural mode adds its motion relative
+    to the node, ``R_k(s) = s^2 / (s^2 + 2 zeta_k w_k s + w_k^2)`` per unit of base acceleration
+    (0 well below the mode, ``1 / (2 zeta_k)`` at it, 1 above it: the sensor's accelerance rises over
+    the modes, as a measured housing's does), driven along its own direction ``b_k`` off the sensor
+    axis (uniform within ``+-cross_coupling 90 deg``); the participations ``p_k`` add up to
+    ``gain``. The mounting is a base-excited oscillator,
+    ``H_mount(s) = (2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``. Modes are drawn per recording
+    from the sensor's :class:`~datagen.machines.schema.TransferPath` ranges with ``rng``:
+    frequencies log-uniform in ``[f_min, min(f_max, 0.45 fs)]``, damping ratios and participations
+    log-normal. Each biquad is the bilinear transform pre-warped at its own frequency. The path is
+    taken as light: it does not load the node (no reaction on the model)."""
 
     def __init__(self, sensor, fs: float, rng: np.random.Generator):
         path = sensor.path
-        self.direct = path.direct if path.n_modes else 1.0
         hi = min(path.f_max, 0.45 * fs)
         self.freqs = np.exp(rng.uniform(math.log(path.f_min), math.log(max(hi, path.f_min)), path.n_modes))
         self.zetas = np.clip(path.damping_ratio * np.exp(path.damping_spread * rng.standard_normal(path.n_modes)),
                              1e-3, 0.5)
         p = np.exp(path.participation_spread * rng.standard_normal(path.n_modes))
-        self.shares = (1.0 - self.direct) * p / p.sum() if path.n_modes else p
-        self.modes = np.array([_transmissibility(f, z, fs) for f, z in zip(self.freqs, self.zetas)]).reshape(-1, 1, 6)
+        self.shares = path.gain * p / p.sum() if path.n_modes else p
+        self.modes = np.array([_biquad(f, z, fs, relative=True) for f, z in zip(self.freqs, self.zetas)]).reshape(-1, 1, 6)
         self.zi = np.zeros((path.n_modes, 1, 2))
         self.angles = rng.uniform(-1.0, 1.0, path.n_modes) * path.cross_coupling * math.pi / 2
         self.mount = None
         if sensor.mount_frequency is not None and sensor.mount_frequency < 0.45 * fs:
-            self.mount = _transmissibility(sensor.mount_frequency, sensor.mount_damping_ratio, fs)[None]
+            self.mount = _biquad(sensor.mount_frequency, sensor.mount_damping_ratio, fs)[None]
             self.mount_zi = np.zeros((1, 2))
 
     def __call__(self, x: np.ndarray, cross: np.ndarray) -> np.ndarray:
-        y = self.direct * x
+        y = x
         for k in range(len(self.shares)):
             drive = math.cos(self.angles[k]) * x + math.sin(self.angles[k]) * cross
             out, self.zi[k] = signal.sosfilt(self.modes[k], drive, zi=self.zi[k])
@@ -105,10 +107,12 @@ class PathFilter:
         return y
 
 
-def _transmissibility(f: float, zeta: float, fs: float) -> np.ndarray:
-    """One biquad (sos row) of ``(2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``, bilinear, pre-warped at ``f``."""
+def _biquad(f: float, zeta: float, fs: float, relative: bool = False) -> np.ndarray:
+    """One biquad (sos row), bilinear, pre-warped at ``f``, of a base-excited oscillator: its absolute
+    motion ``(2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``, or with ``relative`` its motion relative to
+    the base ``s^2 / (s^2 + 2 zeta w s + w^2)``."""
     w = 2 * fs * math.tan(math.pi * f / fs)
-    b, a = signal.bilinear([2 * zeta * w, w * w], [1.0, 2 * zeta * w, w * w], fs)
+    b, a = signal.bilinear([1.0, 0.0, 0.0] if relative else [2 * zeta * w, w * w], [1.0, 2 * zeta * w, w * w], fs)
     return np.concatenate([b, a]) / a[0]
 
 

@@ -122,7 +122,7 @@ def kernel_speed(duration: float, machines=(("default", {}), ("idealised", None)
     print(f"single-core DGEMM peak here: {peak:.1f} GFLOP/s -> the loop runs at {fl / us / 1e3 / peak:.1%} of it")
 
 
-def reference_ratio(segment: float = 0.05) -> None:
+def reference_ratio(segment: float = 0.05, rtols=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)) -> None:
     """solve_ivp (DOP853) on the same model in physical coordinates (tests/reference_model.py): the
     time it needs to match the accuracy of the compiled loop, both measured against solve_ivp at
     rtol 1e-10 with steps no longer than the loop's."""
@@ -138,7 +138,7 @@ def reference_ratio(segment: float = 0.05) -> None:
     t_int = rec.diagnostics["t_internal"]
     truth, _ = ref.solve(t_int, max_step=t_int[1] - t_int[0], rtol=1e-10)
     e_ours = float(rel_rms(rec.diagnostics["accel_internal"][:, 0], truth[:, 0]))
-    for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
+    for rtol in rtols:
         t = time.perf_counter()
         cand, _ = ref.solve(t_int, rtol=rtol, atol_scale=rtol / 1e-9)
         t_ivp = time.perf_counter() - t
@@ -175,7 +175,7 @@ def main():
           f"max RSS so far {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
     if a.smoke:
         kernel_speed(0.02)
-        reference_ratio(0.002)
+        reference_ratio(0.002, (1e-5,))
         return
     jit_warmup()
     kernel_speed(a.duration)

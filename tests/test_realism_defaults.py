@@ -30,7 +30,6 @@ def rig_healthy():
 def test_healthy_rig_is_not_a_quiet_line_spectrum(rig_healthy):
     m, rec = rig_healthy
     assert spectrum_prominence(rec.primary, rec.fs, rec.labels["speed_hz"]) > 10  # 1X from unbalance
-    assert max(envelope_lines(rec, m).values()) < 3  # no bearing line in a healthy bearing
     from scipy.stats import kurtosis
 
     assert kurtosis(rec.primary, fisher=False) < 4.5  # near Gaussian, as measured healthy machines

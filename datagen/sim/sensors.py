@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import signal
@@ -97,14 +98,29 @@ class PathFilter:
             self.mount_zi = np.zeros((1, 2))
 
     def __call__(self, x: np.ndarray, cross: np.ndarray) -> np.ndarray:
-        y = x
-        for k in range(len(self.shares)):
-            drive = math.cos(self.angles[k]) * x + math.sin(self.angles[k]) * cross
-            out, self.zi[k] = signal.sosfilt(self.modes[k], drive, zi=self.zi[k])
-            y = y + self.shares[k] * out
+        y = x + _parallel_modes(self.modes[:, 0], self.shares * np.cos(self.angles), self.shares * np.sin(self.angles),
+                                x, cross, self.zi[:, 0])
         if self.mount is not None:
             y, self.mount_zi = signal.sosfilt(self.mount, y, zi=self.mount_zi)
         return y
+
+
+@numba.njit(cache=True)
+def _parallel_modes(sos, gx, gc, x, cross, zi):
+    """``sum_k sosfilt(sos[k], gx[k] x + gc[k] cross)`` in one pass (transposed direct form II, as
+    :func:`scipy.signal.sosfilt`), the states ``zi`` (n_modes, 2) carried."""
+    out = np.zeros_like(x)
+    for k in range(sos.shape[0]):
+        b0, b1, b2, a1, a2 = sos[k, 0], sos[k, 1], sos[k, 2], sos[k, 4], sos[k, 5]
+        z0, z1 = zi[k, 0], zi[k, 1]
+        for i in range(x.shape[0]):
+            u = gx[k] * x[i] + gc[k] * cross[i]
+            y = b0 * u + z0
+            z0 = b1 * u - a1 * y + z1
+            z1 = b2 * u - a2 * y
+            out[i] += y
+        zi[k, 0], zi[k, 1] = z0, z1
+    return out
 
 
 def _biquad(f: float, zeta: float, fs: float, relative: bool = False) -> np.ndarray:

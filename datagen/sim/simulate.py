@@ -20,6 +20,7 @@ import dataclasses
 import math
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..machines.schema import Machine
 from . import bearing as brg
@@ -95,6 +96,11 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     Raises ``ValueError`` for a scenario that does not fit the machine and :class:`SimulationError`
     when the integration diverges.
     """
+    with threadpool_limits(1, user_api="blas"):  # one core a recording, and the same bits whatever runs beside it
+        return _simulate(machine, scenario, duration_s, seed, settings)
+
+
+def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, settings: Settings) -> Recording:
     check_scenario(machine, scenario)
     if not duration_s > 0:
         raise ValueError("duration_s: must be > 0")

@@ -66,7 +66,7 @@ class BearingFault:
     arc: float = 0.0
     roughness: float = 3e-6
     ball: int = 0
-    width: float | None = None  # m across the rolling direction; None: the size (a round pit)
+    width: float | None = None  # m across the rolling direction of a ball defect (its share of the contact); None: the size
     axis_wander: float = 0.3  # rad, std of a ball defect's latitude from the rolling track (spin-axis wander)
 
 

@@ -48,7 +48,3 @@ class SpeedProfiles:
         if p.kind == "fluctuating":
             return p.load_nm * (1 + p.amplitude * np.sin(2 * np.pi * p.frequency_hz * t))
         return np.full_like(t, p.load_nm)
-
-    def max_angle(self, t0: float, span: float) -> float:
-        a = self.angle(np.array([t0, t0 + span]))
-        return float(a[1] - a[0])

@@ -113,3 +113,18 @@ def test_ball_defect_contact_share_and_wander_statistics():
     lag = 50  # one correlation time: autocorrelation e^-1
     r = np.corrcoef(x[:-lag], x[lag:])[0, 1]
     assert r == pytest.approx(np.exp(-1), abs=0.05)
+
+
+def test_ball_strikes_are_not_locked_to_the_nominal_spin():
+    """The spin slips as the cage does: with slip the high harmonics of 2 BSF smear, without they stay."""
+    from datagen.diagnostics import envelope_spectrum
+    from datagen.diagnostics.realism import envelope_band, fault_lines, line_prominence, machine_geometry
+
+    def harmonic(slip, k):
+        m = rig(**{f"bearings.{b}.slip": slip for b in BEARINGS})
+        rec = simulate(m, default_scenario(m, "bearing_ball", {"axis_wander": 0.0, "size": 0.5e-3}), 2.0, seed=4)
+        f0 = fault_lines(machine_geometry(m), rec.labels["speed_hz"])["two_bsf"]
+        f, s = envelope_spectrum(rec.primary, rec.fs, envelope_band(rec.fs))
+        return line_prominence(f, s, k * f0).prominence
+
+    assert harmonic(0.0, 6) > 3 * harmonic(0.03, 6)

@@ -155,6 +155,7 @@ class Inputs(NamedTuple):
     pext: np.ndarray  # (n+1, 2m) modal projection P_ext f_ext of the external forces
     cage: np.ndarray  # (n+1, n_b) cage wander: random deviation of each cage angle (rad)
     gain: np.ndarray  # (n+1, n_d, 2) share of each defect in contact (ball faults: outer, inner race)
+    spin: np.ndarray  # (n+1, n_d) random deviation of a ball defect's spin angle (rad; 0 for race defects)
 
 
 class State(NamedTuple):
@@ -238,7 +239,7 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                             depth[j] = 0.0
                         faulty = True
                     ext_d = fm.d_extent[d]
-                    pos0 = fm.d_pos0[d] + fm.d_rate[d] * th
+                    pos0 = fm.d_pos0[d] + fm.d_rate[d] * th + inp.spin[i_a, d] * wa + inp.spin[i_b, d] * (1.0 - wa)
                     ball = fm.d_kind[d] == 2
                     lo = fm.d_first[d] + fm.d_ball[d] if ball else fm.d_first[d]
                     hi = lo + 1 if ball else fm.d_first[d] + fm.d_count[d]

@@ -296,7 +296,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
     """Flat arrays of the bearing and mesh force model, in the mirrored bearing frames, with kinematics
     linear in the input shaft angle theta measured from the start of the integration; and the
     random processes of its inputs from ``t0`` on (cage wander per bearing, contact share of each
-    defect), on a clock of their own (:class:`~datagen.sim.excitation.OnClock`)."""
+    defect, spin wander of each ball defect), on a clock of their own (:class:`~datagen.sim.excitation.OnClock`)."""
     ratios = op.model.line_ratio
     bearings = list(machine.bearings.values())
     names = list(machine.bearings)
@@ -345,6 +345,10 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
         widths.append(f.size if f.width is None else f.width)
     gain = DefectContact(half_widths, widths, OnClock(OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry),
                                                       PROCESS_CLOCK, t0) if wander_std else None)
+    # a ball's spin slips too: its strikes, half a spin turn apart, jitter by the bearing's slip, cumulatively
+    spin = OnClock(RandomWalk([cage_wander_step(machine.bearings[f.bearing].slip, 2, r * speed, h) if k == 2 else 0.0
+                               for f, k, r in zip(defects, (_DEFECT_KIND[f.type] for f in defects), d_rate)],
+                              rng_slip), PROCESS_CLOCK, t0)
     faulty_b = [names.index(f.bearing) for f in defects]
     kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
     rel_rate = np.where(kinds == 2, d_rate, np.abs(d_rate - cage_rate[faulty_b])) if defects else np.zeros(0)
@@ -377,7 +381,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
         k_table=k_table, e_table=e_table, k_healthy=k_healthy, e_healthy=e_healthy, mesh_faulty=mesh_faulty,
         mesh_period=as_int([t.k.size for t in tables]),
         mesh_phase0=rng_phase.uniform(0, 1, len(tables)) * np.array([t.k.size for t in tables]), mesh_rate=mesh_rate)
-    return fm, [wander, gain]
+    return fm, [wander, gain, spin]
 
 
 class DefectContact:

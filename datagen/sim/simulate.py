@@ -348,7 +348,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
     # a ball's spin slips too: its strikes, half a spin turn apart, jitter by the bearing's slip, cumulatively
     spin = OnClock(RandomWalk([cage_wander_step(machine.bearings[f.bearing].slip, 2, r * speed, h) if k == 2 else 0.0
                                for f, k, r in zip(defects, (_DEFECT_KIND[f.type] for f in defects), d_rate)],
-                              rng_slip), PROCESS_CLOCK, t0)
+                              rng_slip.spawn(1)[0]), PROCESS_CLOCK, t0)  # its own stream: the cage's stays as it is
     faulty_b = [names.index(f.bearing) for f in defects]
     kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
     rel_rate = np.where(kinds == 2, d_rate, np.abs(d_rate - cage_rate[faulty_b])) if defects else np.zeros(0)

@@ -790,11 +790,8 @@ class _Parser:
                 return INVALID
             return TruncatedNormal(vals["mean"], vals["std"], lo, hi)
         # choice, grid
-        if not isinstance(arg, list) or not arg:
-            self.problem(here, f"expected a non-empty list of values, got {arg!r}")
-            return INVALID
-        values = [self.value(v, f"{here}[{j}]", ftype) for j, v in enumerate(arg)]
-        if INVALID in values:
+        values = self.values(arg, here, ftype, "values")
+        if values is INVALID:
             return INVALID
         if kind == "grid":
             if not allow_grid:
@@ -1216,13 +1213,18 @@ class _Parser:
             return None
         return NoiseConfig(**out)
 
+    def values(self, node, path: str, ftype, what: str):
+        """The values of a non-empty list (each checked as ``ftype``), or INVALID with the problems recorded."""
+        if not isinstance(node, list) or not node:
+            self.problem(path, f"expected a non-empty list of {what}, got {_type(node)} {node!r}")
+            return INVALID
+        values = [self.value(v, f"{path}[{j}]", ftype) for j, v in enumerate(node)]
+        return INVALID if INVALID in values else values
+
     def orders(self, node, path: str):
         """A non-empty list of distinct positive shaft orders, as a tuple of floats."""
-        if not isinstance(node, list) or not node:
-            self.problem(path, f"expected a non-empty list of orders, got {_type(node)} {node!r}")
-            return INVALID
-        values = [self.value(v, f"{path}[{j}]", FLOAT) for j, v in enumerate(node)]
-        if INVALID in values:
+        values = self.values(node, path, FLOAT, "orders")
+        if values is INVALID:
             return INVALID
         bad = [j for j, v in enumerate(values) if not v > 0]
         for j in bad:

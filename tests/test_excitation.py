@@ -1,4 +1,6 @@
 """Healthy-machine excitations, slip and ball-defect contact against closed forms and the linearised model."""
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -128,3 +130,46 @@ def test_ball_strikes_are_not_locked_to_the_nominal_spin():
         return line_prominence(f, s, k * f0).prominence
 
     assert harmonic(0.0, 6) > 3 * harmonic(0.03, 6)
+
+
+def test_misalignment_2x_matches_the_linearised_model():
+    """A reaction of amplitude F at twice the shaft speed along a direction drawn per recording (the
+    load vectors of its x and y channels): the 2X line of the linearised model's response, in phase."""
+    from datagen.sim.simulate import Settings
+
+    force = 30.0
+    m = rig(**{"shafts.rotor.misalignment_force": force})
+    rec = simulate(m, default_scenario(m), 1.0, seed=2, settings=Settings(record_forces=True))
+    exc = rec.diagnostics["excitation"]
+    along = sum(exc.B[:, exc.names.index(f"misalignment.rotor.{d}")] for d in "xy")
+    expected = linear_response(rec, m, force * along.astype(complex), 2 * np.pi * 60.0)
+    assert line(rec.primary, rec.fs, 60.0) == pytest.approx(expected, rel=0.02)
+
+
+def test_gear_runout_is_a_shaft_rate_sinusoid_in_the_profile_deviation():
+    """Each gear's eccentricity adds e sin(2 pi u / z + phase) to the mesh deviation (u in mesh cycles):
+    once per turn of that gear, of amplitude e."""
+    from datagen.sim.gear_mesh import mesh_stiffness
+
+    g = load_machine("unsw_spur_gearbox").gears
+    pinion, wheel = (dataclasses.replace(x, eccentricity=0.0) for x in (g["pinion"], g["wheel"]))
+    base = mesh_stiffness(pinion, wheel)
+    ecc = mesh_stiffness(dataclasses.replace(pinion, eccentricity=5e-6), wheel, rng=np.random.default_rng(0))
+    d = ecc.e - base.e
+    u = np.arange(d.size) / base.samples_per_mesh
+    basis = np.column_stack([np.sin(2 * np.pi * u / 32), np.cos(2 * np.pi * u / 32)])
+    coef = np.linalg.lstsq(basis, d, rcond=None)[0]
+    assert np.hypot(*coef) == pytest.approx(5e-6, rel=1e-9)
+    assert np.allclose(basis @ coef, d, atol=1e-15)
+    assert np.array_equal(ecc.k, base.k)  # the stiffness is untouched
+
+
+def test_rotor_bar_passing_force_matches_the_linearised_model():
+    """The rotor-bar passing force at rotor_bars x the shaft speed (28 x 30 Hz), vertical at the rotor."""
+    bar = 5.0
+    m = rig(**{"motor.bar_pass_force": bar})
+    rec = simulate(m, default_scenario(m), 1.0, seed=3)
+    op = rec.diagnostics["operating_point"]
+    f = m.motor.rotor_bars * 30.0
+    expected = linear_response(rec, m, bar * lever(op.model, m, "rotor", None, "y").astype(complex), 2 * np.pi * f)
+    assert line(rec.primary, rec.fs, f) == pytest.approx(expected, rel=0.02)

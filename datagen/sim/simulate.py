@@ -346,11 +346,11 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
     gain = DefectContact(half_widths, widths, OnClock(OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry),
                                                       PROCESS_CLOCK, t0) if wander_std else None)
     # a ball's spin slips too: its strikes, half a spin turn apart, jitter by the bearing's slip, cumulatively
+    kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
     spin = OnClock(RandomWalk([cage_wander_step(machine.bearings[f.bearing].slip, 2, r * speed, h) if k == 2 else 0.0
-                               for f, k, r in zip(defects, (_DEFECT_KIND[f.type] for f in defects), d_rate)],
+                               for f, k, r in zip(defects, kinds, d_rate)],
                               rng_slip.spawn(1)[0]), PROCESS_CLOCK, t0)  # its own stream: the cage's stays as it is
     faulty_b = [names.index(f.bearing) for f in defects]
-    kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
     rel_rate = np.where(kinds == 2, d_rate, np.abs(d_rate - cage_rate[faulty_b])) if defects else np.zeros(0)
     d_steep = _steep_points(d_table, [p.extent for p in profiles], rel_rate, step_angle, refine_depth)
 

@@ -105,8 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
         "Parquet shards (data/<split>-<i>-of-<n>.parquet), a dataset card (README.md) and dataset.json. "
         "Deterministic: the same manifest gives the same bytes whatever --jobs or --backend. An interrupted "
         "build completes when the same command is run again.",
-        epilog="exit codes: 0 built, 1 a build failure (--fail-fast, output in use), 2 invalid manifest or "
-        "arguments.\n\nexamples:\n  datagen build manifests/quickstart.yaml\n"
+        epilog="exit codes: 0 built, 1 a build failure (--fail-fast), 2 invalid manifest or arguments (an --out "
+        "that is a file, or holds anything but this manifest's unfinished build without --overwrite).\n\n"
+        "examples:\n  datagen build manifests/quickstart.yaml\n"
         "  datagen build manifests/benchmark.yaml --jobs 8 --out s3://bucket/bench  (needs the s3 extra)\n"
         "  datagen build manifests/benchmark.yaml --backend dask --scheduler tcp://10.0.0.5:8786",
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -121,13 +122,20 @@ def build_parser() -> argparse.ArgumentParser:
     build.add_argument("--quiet", action="store_true", help="no progress bar")
     build.set_defaults(command=_build)
 
-    inspect = commands.add_parser("inspect", help="print a dataset's class x split table, ranges and sizes")
+    inspect = commands.add_parser(
+        "inspect", help="print a dataset's class x split table, ranges and sizes",
+        epilog="exit codes: 0 printed, 2 not a readable dataset (no such folder, an unfinished build, a missing, "
+        "corrupt or altered shard).")
     inspect.add_argument("path", metavar="DIR_OR_URL")
     inspect.set_defaults(command=_inspect)
 
     verify = commands.add_parser(
         "verify", help="check every shard's checksum and re-simulate a few rows bit for bit",
-        epilog="exit codes: 0 intact, 1 problems found.")
+        description="Check every shard's size and sha256 against dataset.json; for a dataset built from a "
+        "manifest, also simulate --resimulate random rows again and compare them bit for bit (an imported "
+        "dataset has its checksums checked only).",
+        epilog="exit codes: 0 intact, 1 problems found, 2 not a dataset (no such folder, no dataset.json, an "
+        "unfinished build).")
     verify.add_argument("path", metavar="DIR_OR_URL")
     verify.add_argument("--resimulate", type=_non_negative_int, default=3, metavar="N",
                         help="rows to simulate again (default: %(default)s)")
@@ -250,22 +258,23 @@ def _inspect(args: argparse.Namespace) -> int:
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from .dataset.runner import verify
+    from .dataset.runner import resimulates, verify
+    from .dataset.storage import open_dataset
 
-    problems = verify(args.path, args.resimulate)
+    problems = verify(args.path, args.resimulate)  # DatasetError (exit 2) for what is not a dataset
     for p in problems:
         print(p)
-    print(f"{args.path}: {'intact' if not problems else f'{len(problems)} problem(s)'}")
+    built = resimulates(open_dataset(args.path).info)
+    checked = (f"checksums, and {args.resimulate} random row(s) simulated again" if built else
+               "checksums only: not built from a manifest, so nothing to simulate again")
+    print(f"{args.path}: {'intact' if not problems else f'{len(problems)} problem(s)'}; checked {checked}")
     return 1 if problems else 0
 
 
 def _report(args: argparse.Namespace) -> int:
     from .report import write_report
 
-    try:
-        index = write_report(args.path, args.out, args.max_per_class)
-    except FileNotFoundError as e:
-        raise ValueError(str(e)) from None
+    index = write_report(args.path, args.out, args.max_per_class)
     print(f"wrote {index} and its figures")
     return 0
 

@@ -65,10 +65,7 @@ class Realism(NamedTuple):
 
 
 def _read_dataset(path, max_per_class):
-    try:
-        ds = open_dataset(path)
-    except FileNotFoundError as e:
-        raise ValueError(str(e)) from None
+    ds = open_dataset(path)
     frame, signals, params = _read(ds, max_per_class)
     geometry = machine_geometry(machine_from_dict(params), ds.sensors[0]) if params else None
     return ds.info.get("name", Path(str(path)).name), frame, signals, geometry

@@ -184,7 +184,7 @@ def test_cli_realism_errors_exit_2_and_write_nothing(tmp_path, capsys):
     meas = measured_dataset(capsys, tmp_path, "meas")
     other = measured_dataset(capsys, tmp_path, "other", labels=("crack",))
     out = tmp_path / "r"
-    cases = [((str(tmp_path / "missing"), str(meas)), "no shards"),
+    cases = [((str(tmp_path / "missing"), str(meas)), "no such dataset folder"),
              ((str(sim), str(other)), "no class in common"),
              ((str(meas), str(meas)), "no bearing geometry"),  # imported: no machine, no options
              ((str(sim), str(meas), "--balls", "9"), "together")]

@@ -153,6 +153,6 @@ def test_report_of_classes_uses_stored_indicators(tmp_path):
 
 def test_report_errors_exit_2(capsys, tmp_path):
     code, _, err = run(capsys, "report", str(tmp_path / "missing"))
-    assert code == 2 and "no shards" in err and not (tmp_path / "missing").exists()
+    assert code == 2 and "no such dataset folder" in err and not (tmp_path / "missing").exists()
     code, _, err = run(capsys, "report", "s3://bucket/ds")
     assert code == 2 and "output folder" in err

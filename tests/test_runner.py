@@ -191,13 +191,13 @@ def test_overwrite_rules(capsys, tmp_path, reference):
     before = files(out)
 
     code, _, err = build(capsys, TINY, out)  # complete, same manifest
-    assert code == 1 and "--overwrite" in err and "Traceback" not in err
+    assert code == 2 and "--overwrite" in err and "Traceback" not in err
     assert files(out) == before
 
     other = tmp_path / "other.yaml"
     other.write_text(TINY.read_text().replace("seed: 7", "seed: 8"))
     code, _, err = build(capsys, other, out)
-    assert code == 1 and "another manifest" in err and "--overwrite" in err
+    assert code == 2 and "another manifest" in err and "--overwrite" in err
     assert files(out) == before
 
     code, _, err = build(capsys, other, out, "--overwrite")
@@ -215,7 +215,7 @@ def test_overwrite_rules(capsys, tmp_path, reference):
     stranger.mkdir()
     (stranger / "notes.txt").write_text("mine")
     code, _, err = build(capsys, TINY, stranger)
-    assert code == 1 and "--overwrite" in err
+    assert code == 2 and "--overwrite" in err
     assert files(stranger) == {"notes.txt": b"mine"}
 
 

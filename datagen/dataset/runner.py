@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -39,7 +40,12 @@ MIN_SHARDS_PER_SPLIT = 8  # parallelism and progress granularity for small datas
 
 
 class BuildError(RuntimeError):
-    """The output cannot be built as asked (exists from another manifest, a sample failed with fail_fast...)."""
+    """The build failed (a sample with fail_fast...)."""
+
+
+class OutputError(ValueError):
+    """``out`` holds something this build may not write into (a file, another dataset, other files, the
+    finished dataset itself): bad input, like an invalid manifest."""
 
 
 class FaultNotVisible(ValueError):
@@ -173,6 +179,7 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     out = str(out or manifest.output).rstrip("/")
     digest = manifest_hash(manifest)
     _prepare_output(out, digest, overwrite)
+    storage.write_text(f"{out}/{storage.BUILD_MANIFEST}", os.path.abspath(manifest_path))
     storage.remove_temporaries(out)
     specs = plan(manifest)
     shards = shards_for(manifest, specs)
@@ -210,24 +217,36 @@ def _n_samples(manifest) -> int:
 
 
 def _prepare_output(out: str, digest: str, overwrite: bool) -> None:
-    marker = f"{out}/.build/manifest.sha256"
+    """Refuse an ``out`` that holds anything but this manifest's unfinished build (:class:`OutputError`),
+    unless ``overwrite`` (a file is always refused); then mark it as this manifest's build."""
+    marker = f"{out}/{storage.BUILD_MARKER}"
     index = f"{out}/dataset.json"
+    if storage.is_file(out):
+        raise OutputError(f"{out}: a file, not a folder; --out names the dataset's folder")
     if storage.exists(index) or storage.exists(marker):
-        built = storage.read_text(marker).strip() if storage.exists(marker) else json.loads(
-            storage.read_text(index)).get("manifest_sha256")
+        built = storage.read_text(marker).strip() if storage.exists(marker) else _built_from(index)
         if built != digest and not overwrite:
-            raise BuildError(f"{out} holds a dataset built from another manifest (sha256 {built[:12]}...); "
-                             f"use --overwrite to replace it or --out to build elsewhere")
+            made = f"built from another manifest (sha256 {built[:12]}...)" if built else "not built from a manifest"
+            raise OutputError(f"{out} holds a dataset {made}; use --overwrite to replace it or --out to build elsewhere")
         if built == digest and not overwrite and not storage.exists(marker):  # complete: nothing to resume
-            raise BuildError(f"{out} already holds the complete dataset of this manifest; use --overwrite "
-                             f"to rebuild it or --out to build elsewhere")
+            raise OutputError(f"{out} already holds the complete dataset of this manifest; use --overwrite "
+                              f"to rebuild it or --out to build elsewhere")
         if built != digest or (overwrite and storage.exists(index)):
             storage.remove_tree(out)
     elif storage.exists(out) and storage.listdir(out) and not overwrite:
-        raise BuildError(f"{out} exists and is not a dataset of this manifest; use --overwrite or another --out")
+        raise OutputError(f"{out} exists and is not a dataset of this manifest; use --overwrite or another --out")
     elif overwrite and storage.exists(out):
         storage.remove_tree(out)
     storage.write_text(marker, digest)
+
+
+def _built_from(index: str) -> str | None:
+    """The manifest sha256 in a ``dataset.json`` (None: not a build's, e.g. ``datagen import``'s, or unreadable)."""
+    try:
+        info = json.loads(storage.read_text(index))
+    except ValueError:
+        return None
+    return info.get("manifest_sha256") if isinstance(info, dict) else None
 
 
 def _finish(out, manifest, digest, shards, summaries) -> None:
@@ -297,10 +316,16 @@ def _progress(enabled: bool, total: int):
 
 
 def verify(out: str, n_resimulate: int = 3, seed: int = 0) -> list[str]:
-    """Problems found: the checksums of every shard, then ``n_resimulate`` random rows simulated again
-    and compared bit for bit with the stored ones."""
-    problems = storage.verify_checksums(out)
+    """Problems found: the checksums of every shard; then, for a dataset built from a manifest
+    (:func:`resimulates`), ``n_resimulate`` random rows simulated again and compared bit for bit with the
+    stored ones. :class:`~datagen.dataset.storage.DatasetError` for a path that is not a dataset with a
+    ``dataset.json``."""
     ds = storage.open_dataset(out)
+    if not ds.info:
+        raise storage.DatasetError(f"{out}: no dataset.json, so nothing to check the shards against")
+    problems = storage.verify_checksums(out)
+    if not resimulates(ds.info):
+        return problems
     manifest = manifest_from_dict(ds.info["manifest"])
     try:  # a corrupt shard is a problem to report, not a crash
         ids = ds.to_table(columns=["sample_id"]).column("sample_id").to_pylist()
@@ -320,6 +345,12 @@ def verify(out: str, n_resimulate: int = 3, seed: int = 0) -> list[str]:
             if not same:
                 problems.append(f"{ids[i]}: column {col} differs from a new simulation")
     return problems
+
+
+def resimulates(info: dict) -> bool:
+    """Whether :func:`verify` simulates rows again of the dataset of ``info`` (its ``dataset.json``): one
+    built from a manifest, not, e.g., measured recordings from ``datagen import``."""
+    return "manifest_sha256" in info
 
 
 def _both_nan(a, b) -> bool:

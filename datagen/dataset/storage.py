@@ -69,12 +69,30 @@ _DEFAULTS = {"run_id": "none", "step": 0, "snr_db": math.nan, "fault_visibility"
 NON_FINITE_OK = ("snr_db", "fault_visibility")
 
 
-class CorruptShardError(OSError):
-    """A shard that cannot be read (truncated, not Parquet, a page whose checksum fails)."""
+class DatasetError(ValueError):
+    """A path that is not a readable dataset (no such folder, no shards, an interrupted build, an unreadable
+    ``dataset.json``), or one of its shards that is missing, corrupt or altered: bad input, named."""
+
+
+class CorruptShardError(DatasetError, OSError):
+    """A shard that cannot be read (truncated, not Parquet, a page whose checksum fails) or whose bytes are
+    not those ``dataset.json`` lists."""
 
     def __init__(self, path: str, reason: str):
         super().__init__(f"{path}: corrupt or truncated Parquet shard: {reason}")
         self.path = path
+
+
+class MissingShardError(DatasetError, FileNotFoundError):
+    """A shard listed by ``dataset.json`` (or read before) that is not there."""
+
+    def __init__(self, path: str):
+        super().__init__(f"{path}: shard missing")
+        self.path = path
+
+
+BUILD_MARKER = ".build/manifest.sha256"  # present while a build is unfinished (datagen.dataset.runner)
+BUILD_MANIFEST = ".build/manifest.path"  # the manifest file of that build, to say how to finish it
 
 
 # --------------------------------------------------------------------------------------------------- filesystems
@@ -144,15 +162,28 @@ def write_text(path_or_uri, text: str) -> None:
 def read_text(path_or_uri) -> str:
     fs, path, prefix = resolve(path_or_uri)
     try:
-        with fs.open_input_stream(path) as f:
-            return f.read().decode()
+        return _read(fs, path)
     except FileNotFoundError:
         raise FileNotFoundError(f"{_shown(prefix, path)}: no such file") from None
 
 
+def _read(fs: pafs.FileSystem, path: str) -> str:
+    with fs.open_input_stream(path) as f:
+        return f.read().decode()
+
+
 def exists(path_or_uri) -> bool:
     fs, path, _ = resolve(path_or_uri)
-    return fs.get_file_info(path).type != pafs.FileType.NotFound
+    return exists_in(fs, path)
+
+
+def exists_in(fs: pafs.FileSystem, *parts: str) -> bool:
+    return fs.get_file_info(_join(*parts)).type != pafs.FileType.NotFound
+
+
+def is_file(path_or_uri) -> bool:
+    fs, path, _ = resolve(path_or_uri)
+    return fs.get_file_info(path).type == pafs.FileType.File
 
 
 def listdir(path_or_uri) -> list[str]:
@@ -688,16 +719,24 @@ def verify_checksums(out) -> list[str]:
     listed = {s["path"]: s for s in index.get("shards", [])}
     present = {f"data/{i.base_name}": i for i in _list(fs, _join(root, "data"))}
     for rel, s in listed.items():
-        if rel not in present:
-            problems.append(f"missing: {rel}")
-            continue
-        if present[rel].size != s["bytes"]:
-            problems.append(f"modified: {rel} ({present[rel].size} bytes, expected {s['bytes']})")
-        elif sha256_file(_join(root, rel), fs) != s["sha256"]:
-            problems.append(f"modified: {rel} (sha256 differs)")
+        problem = shard_problem(fs, present.get(rel) or fs.get_file_info(_join(root, rel)), s)
+        if problem:
+            problems.append(f"missing: {rel}" if problem == "missing" else f"modified: {rel} ({problem})")
     for rel in sorted(set(present) - set(listed)):
         problems.append(f"extra: {rel}")
     return problems
+
+
+def shard_problem(fs: pafs.FileSystem, info: pafs.FileInfo, entry: dict) -> str | None:
+    """What differs between the shard file ``info`` and its ``dataset.json`` entry: ``"missing"``, the
+    size, ``"sha256 differs"``; None when it is intact."""
+    if info.type == pafs.FileType.NotFound:
+        return "missing"
+    if info.size != entry["bytes"]:
+        return f"{info.size} bytes, expected {entry['bytes']}"
+    if sha256_file(info.path, fs) != entry["sha256"]:
+        return "sha256 differs"
+    return None
 
 
 # --------------------------------------------------------------------------------------------------- reading
@@ -733,25 +772,34 @@ class Dataset:
     def __init__(self, path_or_url, _index: bool = True):
         self.url = os.fspath(path_or_url)
         self.filesystem, self.root, self._prefix = resolve(path_or_url)
+        if _index:
+            _refuse_non_dataset(self.filesystem, self.root, self.url)
         self.info = self._read_info() if _index else {}
-        if self.info.get("shards"):
-            self._shards = [(s["split"], _join(self.root, s["path"])) for s in self.info["shards"]]
+        self._listed = {_join(self.root, s["path"]): s for s in self.info.get("shards", [])}
+        if self._listed:
+            self._shards = [(s["split"], path) for path, s in self._listed.items()]
         else:
             found, _ = _scan_shards(self.filesystem, self.root)
             self._shards = [(s["split"], _join(self.root, s["path"])) for s in found]
         if not self._shards:
-            raise FileNotFoundError(f"{self.url}: no shards (data/<split>-xxxxx-of-xxxxx.parquet)")
+            raise DatasetError(f"{self.url}: not a dataset: no shards (data/<split>-xxxxx-of-xxxxx.parquet)")
         self.splits = sorted({sp for sp, _ in self._shards}, key=_split_key)
         self._schema = None
         self._format = pds.ParquetFileFormat(
             default_fragment_scan_options=pds.ParquetFragmentScanOptions(page_checksum_verification=True))
 
     def _read_info(self) -> dict:
+        path = _join(self.root, "dataset.json")
         try:
-            with self.filesystem.open_input_stream(_join(self.root, "dataset.json")) as f:
-                return json.loads(f.read())
+            with self.filesystem.open_input_stream(path) as f:
+                info = json.loads(f.read())
         except (FileNotFoundError, pa.ArrowException, OSError):
             return {}
+        except ValueError as e:
+            raise DatasetError(f"{self.name(path)}: not JSON ({e})") from None
+        if not isinstance(info, dict):
+            raise DatasetError(f"{self.name(path)}: not a dataset index (a JSON object)")
+        return info
 
     def __repr__(self):
         return f"<Dataset {self.url}: splits {', '.join(self.splits)}>"
@@ -770,7 +818,7 @@ class Dataset:
         try:
             return pq.ParquetFile(self.filesystem.open_input_file(path), page_checksum_verification=True)
         except FileNotFoundError:
-            raise FileNotFoundError(f"{self.name(path)}: shard missing") from None
+            raise MissingShardError(self.name(path)) from None
         except (pa.ArrowException, OSError) as e:
             raise CorruptShardError(self.name(path), str(e)) from None
 
@@ -885,6 +933,20 @@ class Dataset:
 def open_dataset(path_or_url, _index: bool = True) -> Dataset:
     """Open a dataset folder (local path or URL); see :class:`Dataset`."""
     return Dataset(path_or_url, _index=_index)
+
+
+def _refuse_non_dataset(fs: pafs.FileSystem, root: str, shown: str) -> None:
+    """:class:`DatasetError` when ``root`` is not a folder, or holds a build that has not finished."""
+    kind = fs.get_file_info(root).type
+    if kind == pafs.FileType.NotFound:
+        raise DatasetError(f"{shown}: no such dataset folder")
+    if kind != pafs.FileType.Directory:
+        raise DatasetError(f"{shown}: a file, not a dataset folder")
+    if exists_in(fs, root, BUILD_MARKER) and not exists_in(fs, root, "dataset.json"):
+        manifest = _read(fs, _join(root, BUILD_MANIFEST)).strip() if exists_in(fs, root, BUILD_MANIFEST) else "MANIFEST"
+        written = len(_scan_shards(fs, root)[0])
+        raise DatasetError(f"{shown}: an unfinished build ({written} shard(s) written, no dataset.json yet); "
+                           f"run `datagen build {manifest} --out {shown}` again to finish it")
 
 
 def inspect(path_or_url) -> str:

@@ -60,6 +60,11 @@ def test_help_documents_the_commands(capsys):
         (["simulate", "--fault", "bearing_inner_race", "--set", "fault.sise=2mm"], "fault.sise: unknown field"),
         (["simulate", "--set", "scenario.snr_db=20"], "unknown key 'scenario' in override 'scenario.snr_db'"),
         (["simulate", "--out", "no/such/dir/x.parquet"], "the folder no/such/dir does not exist"),
+        (["simulate", "--out", "x.csv"], "--out x.csv: the extension gives the file's format and must be .parquet, "
+                                         "not '.csv'"),
+        (["simulate", "--out", "."], "--out .: a folder; give a file name"),
+        (["simulate", "--plot", "p.csv"], "--plot p.csv: the extension gives the file's format and must be e.g."),
+        (["simulate", "--duration", "1e7"], "--duration 1e+07: a recording this long needs about 32187.0 GiB"),
         (["simulate", "--machine", "bearing_rig", "--fidelity", "cms"], "fidelity: machine 'bearing_rig' has no cms"),
         (["simulate", "--virtual-sensor", "impulse_response"], "--virtual-sensor: applies to --fidelity cms only"),
         ([], "required"),

@@ -1,16 +1,19 @@
 """Every command fails cleanly: a path that is not a dataset, an unfinished build, a missing or truncated shard,
-an --out that holds something else is one line on stderr naming the path and the reason, exit status 2
-(verify: 1 for the problems it is there to find), and nothing is written."""
+an --out that holds something else, an unreadable checkpoint is one line on stderr naming the path and the
+reason, exit status 2 (verify: 1 for the problems it is there to find), and nothing is written."""
 import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from cli_runner import run
 from datagen.dataset import rows, runner
 from test_runner import TINY, corrupt_one_byte, fake_simulate
 from test_storage import build as build_synthetic
+from training import evaluate as ev
+from training import train as tr
 
 
 def tree(root: Path) -> dict[str, bytes]:
@@ -177,3 +180,46 @@ def test_build_refuses_an_imported_dataset_as_out(capsys, imported):
     code, _, err = run(capsys, "build", str(TINY), "--out", str(imported), "--quiet")
     assert_one_line_error(code, err, f"{imported} holds a dataset not built from a manifest", "--overwrite")
     assert tree(imported) == before
+
+
+# ------------------------------------------------------------------------------------------ checkpoints
+
+
+def random_bytes(path):
+    path.write_bytes(np.random.default_rng(0).bytes(1000))
+
+
+def truncated_checkpoint(path):
+    torch.save({"format": "x", "state_dict": {"w": torch.zeros(1000)}}, path)
+    path.write_bytes(path.read_bytes()[:600])
+
+
+def a_tensor(path):
+    torch.save(torch.zeros(3), path)
+
+
+CHECKPOINTS = [(random_bytes, "not a readable gearbox-datagen checkpoint"),
+               (truncated_checkpoint, "not a readable gearbox-datagen checkpoint"),
+               (a_tensor, "not a gearbox-datagen checkpoint")]
+
+
+@pytest.mark.parametrize("make, message", CHECKPOINTS)
+def test_evaluate_refuses_a_bad_checkpoint(capsys, tmp_path, make, message):
+    build_synthetic(tmp_path / "ds")
+    make(tmp_path / "model.pt")
+    code = ev.main(["--checkpoint", str(tmp_path / "model.pt"), "--data", str(tmp_path / "ds"),
+                    "--out", str(tmp_path / "eval"), "--quiet"])
+    err = capsys.readouterr().err
+    assert_one_line_error(code, err, f"{tmp_path / 'model.pt'}: {message}", prog="evaluate")
+    assert "weights_only" not in err and not (tmp_path / "eval").exists()
+
+
+@pytest.mark.parametrize("make, message", CHECKPOINTS)
+def test_train_resume_refuses_a_bad_checkpoint(capsys, tmp_path, make, message):
+    (tmp_path / "run").mkdir()
+    make(tmp_path / "run" / "last.pt")
+    before = tree(tmp_path)
+    code = tr.main(["--out", str(tmp_path / "run"), "--resume", "--quiet"])
+    err = capsys.readouterr().err
+    assert_one_line_error(code, err, f"{tmp_path / 'run' / 'last.pt'}: {message}", prog="train")
+    assert "weights_only" not in err and tree(tmp_path) == before

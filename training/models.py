@@ -129,12 +129,28 @@ def save_checkpoint(path, payload: dict) -> None:
     os.replace(tmp, path)
 
 
+def load_checkpoint(path, device="cpu", keys: tuple[str, ...] = ()) -> dict:
+    """The dict saved by :func:`save_checkpoint` at ``path``, which must hold ``keys``; loaded with
+    ``weights_only=True`` only (a checkpoint cannot run code). Anything else is a ``ValueError`` naming
+    ``path``."""
+    if not os.path.isfile(path):
+        raise ValueError(f"{path}: no such checkpoint file")
+    try:
+        ckpt = torch.load(path, map_location=device, weights_only=True)
+    except Exception as e:  # RuntimeError (not a zip), UnpicklingError, EOFError...: torch's are many
+        raise ValueError(f"{path}: not a readable gearbox-datagen checkpoint (truncated, or not written by "
+                         f"training.train: {type(e).__name__})") from None
+    missing = [k for k in keys if k not in ckpt] if isinstance(ckpt, dict) else list(keys) or ["a dict"]
+    if missing:
+        raise ValueError(f"{path}: not a gearbox-datagen checkpoint (no {', '.join(missing)})")
+    return ckpt
+
+
 def load_classifier(path, device="cpu") -> tuple[nn.Module, dict]:
     """The model of a ``model.pt`` written by :mod:`training.train`, in eval mode on ``device``, and the
     checkpoint dict: ``model``, ``model_args``, ``label_names``, ``fs_hz``, ``preprocessing`` (window,
-    hop, columns, normalize, order_domain, features), ``train_data``, ``best_epoch``. Loaded with
-    ``weights_only=True``: a checkpoint cannot run code."""
-    ckpt = torch.load(path, map_location=device, weights_only=True)
+    hop, columns, normalize, order_domain, features), ``train_data``, ``best_epoch``."""
+    ckpt = load_checkpoint(path, device, ("format",))
     if ckpt.get("format") != CHECKPOINT_FORMAT:
         raise ValueError(f"{path}: not a gearbox-datagen classifier checkpoint (format {ckpt.get('format')!r})")
     model = create_model(ckpt["model"], **ckpt["model_args"])

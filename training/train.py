@@ -39,7 +39,7 @@ from datagen.dataset import storage
 from .data import feature_columns
 from .evaluate import dataset_for, device_for, predict, score, summary
 from .metrics import classification_metrics, plot_confusion, plot_curves
-from .models import CHECKPOINT_FORMAT, MODELS, SIGNAL_MODELS, create_model, save_checkpoint
+from .models import CHECKPOINT_FORMAT, MODELS, SIGNAL_MODELS, create_model, load_checkpoint, save_checkpoint
 
 DEFAULTS = {
     "data": None, "model": "wdcnn", "epochs": 30, "batch_size": 64, "lr": 1e-3, "weight_decay": 1e-4,
@@ -48,6 +48,7 @@ DEFAULTS = {
     "test_split": "test", "device": "auto", "workers": 0,
 }
 RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers")
+RESUME_STATE = ("config", "history", "best_epoch", "best_score", "best_state", "model", "optimizer")  # last.pt
 
 
 class LeakageError(ValueError):
@@ -99,7 +100,7 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         return cfg, None
     if not last.exists():
         raise FileNotFoundError(f"{last}: no run to resume")
-    state = torch.load(last, map_location="cpu", weights_only=True)
+    state = load_checkpoint(last, "cpu", RESUME_STATE)
     cfg = state["config"]
     changed = [k for k, v in options.items() if k not in RESUME_MAY_CHANGE and v != cfg[k]]
     if changed:

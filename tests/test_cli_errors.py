@@ -1,6 +1,7 @@
 """Every command fails cleanly: a path that is not a dataset, an unfinished build, a missing or truncated shard,
-an --out that holds something else, an unreadable checkpoint is one line on stderr naming the path and the
-reason, exit status 2 (verify: 1 for the problems it is there to find), and nothing is written."""
+an --out that holds something else, an unreadable checkpoint, a CSV value or listing column that is wrong is
+one line on stderr naming the path and the reason, exit status 2 (verify: 1 for the problems it is there to
+find), and nothing is written."""
 import os
 from pathlib import Path
 
@@ -223,3 +224,24 @@ def test_train_resume_refuses_a_bad_checkpoint(capsys, tmp_path, make, message):
     err = capsys.readouterr().err
     assert_one_line_error(code, err, f"{tmp_path / 'run' / 'last.pt'}: {message}", prog="train")
     assert "weights_only" not in err and tree(tmp_path) == before
+
+
+# ------------------------------------------------------------------------------------------ import
+
+
+def test_import_names_the_row_of_text_in_a_numeric_column(capsys, tmp_path):
+    (tmp_path / "r.csv").write_text("t,accel\n0,0.1\n1,0.2\n2,abc\n3,0.4\n")
+    for key in ([], ["--key", "accel"]):  # without --key, t is not taken silently as the only numeric column
+        code, _, err = run(capsys, "import", str(tmp_path / "r.csv"), "--label", "h", "--fs", "1000", "--speed-hz",
+                           "10", "--load-nm", "0", "--out", str(tmp_path / "out"), *key)
+        assert_one_line_error(code, err, f"{tmp_path / 'r.csv'}: column 'accel', data row 3: 'abc' is not a number")
+    assert sorted(os.listdir(tmp_path)) == ["r.csv"]
+
+
+def test_import_refuses_a_misspelled_listing_column(capsys, tmp_path):
+    np.save(tmp_path / "r1.npy", np.zeros(100))
+    (tmp_path / "list.csv").write_text("file,lable,operator\nr1.npy,healthy,ann\n")
+    code, _, err = run(capsys, "import", "--list", str(tmp_path / "list.csv"), "--fs", "1000", "--speed-hz", "10",
+                       "--load-nm", "0", "--out", str(tmp_path / "out"))
+    assert_one_line_error(code, err, "list.csv: unknown column 'lable': did you mean 'label'?")
+    assert sorted(os.listdir(tmp_path)) == ["list.csv", "r1.npy"]

@@ -32,6 +32,7 @@ the command line.
 from __future__ import annotations
 
 import csv
+import difflib
 import hashlib
 import json
 import math
@@ -87,6 +88,7 @@ def read_listing(path, defaults: Source) -> list[Source]:
         with open(path, newline="") as f:
             items = list(csv.DictReader(f))
     names = {f.name for f in fields(Source)} - {"metadata"}
+    _refuse_misspelled({str(k).strip() for item in items for k in item if k is not None} - names, names, path)
     out = []
     for n, item in enumerate(items, start=1):
         where = f"{path}, recording {n}"
@@ -106,6 +108,15 @@ def read_listing(path, defaults: Source) -> list[Source]:
         meta = {k: v for k, v in given.items() if k not in names}
         out.append(replace(defaults, **values, metadata=defaults.metadata | meta))
     return out
+
+
+def _refuse_misspelled(unknown: set[str], names: set[str], path: Path) -> None:
+    """A listing column that is no field but looks like one (``lable``) is a mistake, not metadata."""
+    for column in sorted(unknown):
+        near = difflib.get_close_matches(column.lower(), sorted(names), n=1, cutoff=0.75)
+        if near:
+            raise ValueError(f"{path}: unknown column {column!r}: did you mean {near[0]!r}? (columns: "
+                             f"{', '.join(sorted(names))}; others are kept as metadata)")
 
 
 # ------------------------------------------------------------------------------------------------ readers
@@ -132,7 +143,24 @@ def _read_csv(path: Path) -> dict:
     tokens = [t.strip() for t in head.strip().split(delimiter) if t.strip()]
     header = None if all(_is_number(t) for t in tokens) else 0
     frame = pd.read_csv(path, sep=r"\s+" if delimiter == " " else delimiter, header=header)
+    for c in frame.columns:
+        _refuse_text_among_numbers(frame[c], path)
     return {str(c): frame[c].to_numpy() for c in frame.columns}
+
+
+def _refuse_text_among_numbers(column, path: Path) -> None:
+    """A CSV column of numbers with a value that is not one names its row and value (a column of text
+    only, e.g. a comment, is left alone: it is not a signal)."""
+    import pandas as pd
+
+    if pd.api.types.is_numeric_dtype(column):
+        return
+    numbers = pd.to_numeric(column, errors="coerce")
+    bad = numbers.isna() & column.notna()
+    if bad.all():
+        return
+    row = int(bad.to_numpy().argmax())
+    raise ValueError(f"{path}: column {str(column.name)!r}, data row {row + 1}: {column.iloc[row]!r} is not a number")
 
 
 def _is_number(text: str) -> bool:

@@ -265,7 +265,7 @@ def _verify(args: argparse.Namespace) -> int:
     problems = verify(args.path, args.resimulate)  # DatasetError (exit 2) for what is not a dataset
     for p in problems:
         print(p)
-    built = resimulates(open_dataset(args.path).info)
+    built = resimulates(open_dataset(args.path, checksums=False).info)
     checked = (f"checksums, and {args.resimulate} random row(s) simulated again" if built else
                "checksums only: not built from a manifest, so nothing to simulate again")
     print(f"{args.path}: {'intact' if not problems else f'{len(problems)} problem(s)'}; checked {checked}")

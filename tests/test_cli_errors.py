@@ -1,4 +1,4 @@
-"""Every command fails cleanly: a path that is not a dataset, an unfinished build, a missing or truncated shard,
+"""Every command fails cleanly: a path that is not a dataset, an unfinished build, a missing or altered shard,
 an --out that holds something else, an unreadable checkpoint, a CSV value or listing column that is wrong is
 one line on stderr naming the path and the reason, exit status 2 (verify: 1 for the problems it is there to
 find), and nothing is written."""
@@ -75,6 +75,12 @@ def truncated_shard(tmp):
     return tmp / "ds"
 
 
+def flipped_byte(tmp):
+    build_synthetic(tmp / "ds")
+    corrupt_one_byte(first_shard(tmp / "ds"))
+    return tmp / "ds"
+
+
 def unreadable_index(tmp):
     build_synthetic(tmp / "ds")
     (tmp / "ds" / "dataset.json").write_text("{not json")
@@ -103,6 +109,7 @@ def test_not_a_dataset(capsys, tmp_path, command, make, message):
 @pytest.mark.parametrize("make, inspect_says, verify_says", [
     (missing_shard, "shard missing", "missing: data/test-00000-of-00001.parquet"),
     (truncated_shard, "corrupt or truncated Parquet shard", "modified: data/test-00000-of-00001.parquet (500 bytes, expected"),
+    (flipped_byte, "sha256 differs", "modified: data/test-00000-of-00001.parquet (sha256 differs)"),
 ])
 def test_a_missing_or_altered_shard(capsys, tmp_path, make, inspect_says, verify_says):
     """inspect refuses it (exit 2, the shard named); verify lists it as a problem (exit 1)."""
@@ -115,6 +122,14 @@ def test_a_missing_or_altered_shard(capsys, tmp_path, make, inspect_says, verify
     assert out.splitlines()[-1] == f"{path}: 1 problem(s); checked checksums only: not built from a manifest, so " \
                                    "nothing to simulate again"
     assert tree(tmp_path) == before
+
+
+def test_training_refuses_an_altered_shard(capsys, tmp_path):
+    """A flipped byte does not train silently: the shard's sha256 is checked when it is first read."""
+    path = flipped_byte(tmp_path)
+    code = tr.main(["--data", str(path), "--out", str(tmp_path / "run"), "--quiet"])
+    assert_one_line_error(code, capsys.readouterr().err, "test-00000-of-00001.parquet", "sha256 differs", prog="train")
+    assert not (tmp_path / "run").exists()
 
 
 def test_an_unfinished_build_says_how_to_finish_it(capsys, tmp_path, monkeypatch):

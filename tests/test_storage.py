@@ -382,6 +382,31 @@ def test_truncated_and_corrupt_shards_name_the_file(tmp_path):
         d.to_table("train")
 
 
+def test_shards_are_checked_against_the_index_once_per_process(tmp_path, monkeypatch):
+    """Each shard's sha256 is computed the first time it is read (not at every read, nor for the splits not
+    read); a shard altered later (same size, a new modification time) is refused by name; checksums=False
+    skips the check."""
+    build(tmp_path)
+    hashed, real = [], storage.sha256_file
+    monkeypatch.setattr(storage, "sha256_file", lambda path, fs=None: hashed.append(os.path.basename(path)) or real(path, fs))
+    d = open_dataset(tmp_path)
+    for ds in (d, d, open_dataset(tmp_path)):
+        ds.to_table("train", ["sample_id"])
+        ds.row_groups("train")
+    assert sorted(hashed) == ["train-00000-of-00002.parquet", "train-00001-of-00002.parquet"]
+    shard = tmp_path / "data" / "train-00001-of-00002.parquet"
+    data = bytearray(shard.read_bytes())
+    data[len(data) // 3] ^= 1
+    shard.write_bytes(bytes(data))
+    later = shard.stat().st_mtime_ns + 10**9  # altered a second later (a coarse clock could hide the write)
+    os.utime(shard, ns=(later, later))
+    for call in (lambda: d.to_table("train", ["sample_id"]), lambda: open_dataset(tmp_path).row_groups("train")):
+        with pytest.raises(CorruptShardError, match="train-00001-of-00002.parquet: .*sha256 differs"):
+            call()
+    hashed.clear()
+    assert open_dataset(tmp_path, checksums=False).to_table("test", ["sample_id"]).num_rows == 6 and hashed == []
+
+
 def test_variable_length_signals(tmp_path):
     schema = row_schema(None, SENSORS, label_names=NAMES)
     rows = [make_row(i, "train", n=100 + 10 * i) for i in range(4)]

@@ -93,12 +93,13 @@ def score(parts: list[tuple[object, np.ndarray]], label_names: list[str]) -> tup
 
 
 def evaluate(checkpoint, data, out=None, split: str | None = None, batch_size: int = 256, device=None,
-             progress: bool = True) -> dict:
+             progress: bool = True, checksums: bool = True) -> dict:
     """Evaluate ``checkpoint`` on ``split`` of ``data`` (default: ``test`` when the dataset has one, else
-    every split); write the outputs to ``out`` when given. Returns the metrics."""
+    every split); write the outputs to ``out`` when given. Returns the metrics. ``checksums``: see
+    :func:`datagen.dataset.storage.open_dataset`."""
     dev = device_for(device)
     model, ckpt = load_classifier(checkpoint, dev)
-    ds = storage.open_dataset(data)
+    ds = storage.open_dataset(data, checksums=checksums)
     splits = [split] if split else (["test"] if "test" in ds.splits else list(ds.splits))
     parts = []
     for s in splits:
@@ -152,11 +153,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--split", help="the split to evaluate (default: test if present, else all)")
     p.add_argument("--batch-size", type=int, default=256)
     p.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, cuda, cuda:1 ...")
+    p.add_argument("--no-checksums", dest="checksums", action="store_false",
+                   help="skip the check of each shard's sha256 against dataset.json (once per process) for speed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     try:
         metrics = evaluate(args.checkpoint, args.data, args.out, args.split, args.batch_size, args.device,
-                           progress=not args.quiet)
+                           progress=not args.quiet, checksums=args.checksums)
     except (ValueError, KeyError, FileNotFoundError) as e:
         print(f"evaluate: error: {e}", file=sys.stderr)
         return 2

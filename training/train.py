@@ -45,9 +45,9 @@ DEFAULTS = {
     "data": None, "model": "wdcnn", "epochs": 30, "batch_size": 64, "lr": 1e-3, "weight_decay": 1e-4,
     "window": 2048, "hop": None, "columns": ["accel"], "normalize": "per_window", "order_domain": None,
     "fs": None, "features": None, "patience": 10, "seed": 0, "train_split": "train", "val_split": "val",
-    "test_split": "test", "device": "auto", "workers": 0,
+    "test_split": "test", "device": "auto", "workers": 0, "checksums": True,
 }
-RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers")
+RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers", "checksums")
 RESUME_STATE = ("config", "history", "best_epoch", "best_score", "best_state", "model", "optimizer")  # last.pt
 
 
@@ -124,7 +124,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     (``data`` required for a new run). Returns the metrics written to ``metrics.json``."""
     out = Path(out)
     cfg, state = _config(out, resume, options)
-    ds = storage.open_dataset(cfg["data"])
+    ds = storage.open_dataset(cfg["data"], checksums=cfg.get("checksums", True))
     check_splits(ds)
     for role in ("train_split", "val_split"):
         if cfg[role] not in ds.splits:
@@ -247,6 +247,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--test-split", help="default test")
     p.add_argument("--device", help="auto (CUDA when present, the default), cpu, cuda, cuda:1 ...")
     p.add_argument("--workers", type=int, help="DataLoader worker processes (default 0)")
+    p.add_argument("--no-checksums", dest="checksums", action="store_const", const=False,
+                   help="skip the check of each shard's sha256 against dataset.json (once per process) for speed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     args = vars(p.parse_args(argv))
     out, resume, quiet = args.pop("out"), args.pop("resume"), args.pop("quiet")

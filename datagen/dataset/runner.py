@@ -320,7 +320,7 @@ def verify(out: str, n_resimulate: int = 3, seed: int = 0) -> list[str]:
     (:func:`resimulates`), ``n_resimulate`` random rows simulated again and compared bit for bit with the
     stored ones. :class:`~datagen.dataset.storage.DatasetError` for a path that is not a dataset with a
     ``dataset.json``."""
-    ds = storage.open_dataset(out)
+    ds = storage.open_dataset(out, checksums=False)  # the checksums are checked below, all of them
     if not ds.info:
         raise storage.DatasetError(f"{out}: no dataset.json, so nothing to check the shards against")
     problems = storage.verify_checksums(out)

@@ -765,13 +765,21 @@ class RowGroup:
     num_rows: int
 
 
+_INTACT: set[tuple] = set()  # (shard, mtime, size, sha256) of the shards found intact in this process
+
+
 class Dataset:
     """A dataset written by this module (or any folder of ``data/<split>-xxxxx-of-xxxxx.parquet``), read
-    through :mod:`pyarrow.dataset`. Open with :func:`open_dataset`."""
+    through :mod:`pyarrow.dataset`. Open with :func:`open_dataset`.
 
-    def __init__(self, path_or_url, _index: bool = True):
+    With ``checksums`` (the default), each shard's size and sha256 are checked against ``dataset.json``
+    before it is first read in this process (again only if its modification time or size changes): an
+    altered shard is a :class:`CorruptShardError`, not silently wrong data."""
+
+    def __init__(self, path_or_url, _index: bool = True, checksums: bool = True):
         self.url = os.fspath(path_or_url)
         self.filesystem, self.root, self._prefix = resolve(path_or_url)
+        self.checksums = checksums
         if _index:
             _refuse_non_dataset(self.filesystem, self.root, self.url)
         self.info = self._read_info() if _index else {}
@@ -801,6 +809,24 @@ class Dataset:
             raise DatasetError(f"{self.name(path)}: not a dataset index (a JSON object)")
         return info
 
+    def _check(self, paths: list[str]) -> None:
+        """Each of ``paths`` listed by ``dataset.json`` against its size and sha256 there, once per process."""
+        if not self.checksums:
+            return
+        listed = [p for p in paths if p in self._listed]
+        for path, info in zip(listed, self.filesystem.get_file_info(listed)):
+            entry = self._listed[path]
+            key = (self.name(path), info.mtime_ns, info.size, entry["sha256"])
+            if key in _INTACT:
+                continue
+            problem = shard_problem(self.filesystem, info, entry)
+            if problem == "missing":
+                raise MissingShardError(self.name(path))
+            if problem:
+                raise CorruptShardError(self.name(path), f"not the shard dataset.json lists ({problem}); "
+                                        "`datagen verify` lists every problem")
+            _INTACT.add(key)
+
     def __repr__(self):
         return f"<Dataset {self.url}: splits {', '.join(self.splits)}>"
 
@@ -815,6 +841,7 @@ class Dataset:
         return [p for sp, p in self._shards if split is None or sp == split]
 
     def _parquet_file(self, path: str) -> pq.ParquetFile:
+        self._check([path])
         try:
             return pq.ParquetFile(self.filesystem.open_input_file(path), page_checksum_verification=True)
         except FileNotFoundError:
@@ -859,6 +886,7 @@ class Dataset:
 
     def dataset(self, split: str | None = None) -> pds.Dataset:
         """The :class:`pyarrow.dataset.Dataset` of ``split`` (all splits if None); page checksums verified."""
+        self._check(self.shards(split))
         return pds.dataset(self.shards(split), schema=self.schema, format=self._format, filesystem=self.filesystem)
 
     def to_table(self, split: str | None = None, columns=None, filter=None) -> pa.Table:
@@ -930,9 +958,10 @@ class Dataset:
         return out
 
 
-def open_dataset(path_or_url, _index: bool = True) -> Dataset:
-    """Open a dataset folder (local path or URL); see :class:`Dataset`."""
-    return Dataset(path_or_url, _index=_index)
+def open_dataset(path_or_url, _index: bool = True, checksums: bool = True) -> Dataset:
+    """Open a dataset folder (local path or URL); see :class:`Dataset`. ``checksums=False`` skips the check
+    of each shard against ``dataset.json`` (a hash of every byte, once per process) for speed."""
+    return Dataset(path_or_url, _index=_index, checksums=checksums)
 
 
 def _refuse_non_dataset(fs: pafs.FileSystem, root: str, shown: str) -> None:

@@ -1,6 +1,6 @@
 """Throughput of ``datagen build`` on this machine (figures printed, nothing asserted).
 
-    python benchmarks/bench_builder.py [--bench-total 480] [--small-total 48] [--skip-jobs1-bench]
+    python benchmarks/bench_builder.py [--bench-total 480] [--small-total 48] [--skip-jobs1-bench] [--smoke]
 
 Every build runs in a fresh Python process (fresh loky workers, as ``datagen build`` would), into a
 temporary folder, after one warm-up build that fills the JIT cache. Prints, for ``manifests/quickstart.yaml``
@@ -22,6 +22,7 @@ index/card); the process wall (Python start-up and imports, about a second) is p
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import re
@@ -119,10 +120,10 @@ def child(manifest: str, out: str, jobs: int, instrument: bool) -> dict:
             "shards": len(list(Path(out, "data").glob("*.parquet"))), "parts": parts}
 
 
-def cap_child(manifest: str, out: str) -> dict:
+def cap_child(manifest: str, out: str, max_rows: int | None = None) -> dict:
     """Peak RSS of a worker task (``runner.run_shard``) for a shard at the size cap
-    (``runner.TARGET_SHARD_BYTES`` of float32 signals), without simulating every row: one row is
-    simulated and ``make_row`` then returns copies of it (distinct arrays, as real rows are)."""
+    (``runner.TARGET_SHARD_BYTES`` of float32 signals; at most ``max_rows`` rows), without simulating every
+    row: one row is simulated and ``make_row`` then returns copies of it (distinct arrays, as real rows are)."""
     import numpy as np
 
     from datagen.dataset import rows, runner
@@ -130,14 +131,14 @@ def cap_child(manifest: str, out: str) -> dict:
     from datagen.dataset.sampling import sample
 
     m = load_manifest(manifest)
-    n_samples = runner._n_samples(m)
-    per_shard = max(int(runner.TARGET_SHARD_BYTES // (4 * n_samples * (len(m.sensors) + 1))), 1)
+    schema_args = runner.shard_schema_args(m)
+    per_shard = max(int(runner.TARGET_SHARD_BYTES // (4 * schema_args["n_samples"] * (len(m.sensors) + 1))), 1)
+    per_shard = min(per_shard, max_rows or per_shard)
     spec = sample(m, 0)
-    row = rows.make_row(spec, tuple(m.sensors))
+    row = rows.make_row(spec, tuple(m.sensors), indicators=m.indicators)
     dtype = str(next(v.dtype for v in row.values() if isinstance(v, np.ndarray)))
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    runner.make_row = lambda spec, sensors: {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in row.items()}
-    schema_args = {"n_samples": n_samples, "sensors": tuple(m.sensors), "label_names": tuple(m.label_names)}
+    runner.make_row = lambda *args, **kwargs: {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in row.items()}
     shard = runner.Shard("train", 0, 1, (spec,) * per_shard)
     runner.run_shard(shard, out, schema_args, False)
     size = Path(out, "data", shard.name).stat().st_size
@@ -148,10 +149,12 @@ def cap_child(manifest: str, out: str) -> dict:
 # ----------------------------------------------------------------------------------------- parent side
 
 
-def run(manifest: Path, jobs: int, instrument: bool = False, cap: bool = False) -> dict:
+@functools.cache  # the smoke run asks for the same builds under several names
+def run(manifest: Path, jobs: int, instrument: bool = False, cap: bool = False, max_rows: int | None = None) -> dict:
     with tempfile.TemporaryDirectory(prefix="bench_builder_") as tmp:
         cmd = [sys.executable, __file__, "--child", json.dumps(
-            {"manifest": str(manifest), "out": f"{tmp}/ds", "jobs": jobs, "instrument": instrument, "cap": cap})]
+            {"manifest": str(manifest), "out": f"{tmp}/ds", "jobs": jobs, "instrument": instrument, "cap": cap,
+             "max_rows": max_rows})]
         t = time.perf_counter()
         proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
         process_wall = time.perf_counter() - t
@@ -162,11 +165,13 @@ def run(manifest: Path, jobs: int, instrument: bool = False, cap: bool = False) 
     return result
 
 
-def with_total(tmp: Path, total: int) -> Path:
-    """A copy of manifests/benchmark.yaml with ``total`` recordings."""
+def with_total(tmp: Path, total: int, duration_s: float | None = None) -> Path:
+    """A copy of manifests/benchmark.yaml with ``total`` recordings (of ``duration_s`` if given)."""
     text = (ROOT / "manifests" / "benchmark.yaml").read_text()
-    text, n = re.subn(r"^total: *\d+", f"total: {total}", text, flags=re.M)
-    assert n == 1, "manifests/benchmark.yaml: no 'total:' line"
+    for key, value in (("total", total), ("duration_s", duration_s)):
+        if value is not None:
+            text, n = re.subn(rf"^( *){key}: *[\d.]+", rf"\g<1>{key}: {value}", text, flags=re.M)
+            assert n == 1, f"manifests/benchmark.yaml: no '{key}:' line"
     path = tmp / f"benchmark_{total}.yaml"
     path.write_text(text)
     return path
@@ -202,12 +207,14 @@ def main() -> None:
     ap.add_argument("--small-total", type=int, default=48, help="the 10x smaller build for flat memory (default 48)")
     ap.add_argument("--skip-jobs1-bench", action="store_true", help="no 1-job build of the benchmark copy")
     ap.add_argument("--skip-cap", action="store_true", help="no memory figure for a shard at the size cap")
+    ap.add_argument("--smoke", action="store_true", help="every build of 8 recordings of 0.05 s and a shard of 4 "
+                    "rows at the cap: a quick run of every measurement, figures meaningless")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
         cfg = json.loads(a.child)
         if cfg.get("cap"):
-            print(json.dumps(cap_child(cfg["manifest"], cfg["out"])))
+            print(json.dumps(cap_child(cfg["manifest"], cfg["out"], cfg["max_rows"])))
         else:
             print(json.dumps(child(cfg["manifest"], cfg["out"], cfg["jobs"], cfg["instrument"])))
         return
@@ -220,16 +227,19 @@ def main() -> None:
     print(f"gearbox-datagen {datagen.__version__}, python {sys.version.split()[0]}, numpy {np.__version__}, "
           f"joblib {joblib.__version__}; {os.cpu_count()} cores ({len(os.sched_getaffinity(0))} usable); "
           f"load average {os.getloadavg()[0]:.2f} (other processes skew every figure: run on an idle machine)")
-    quick = ROOT / "manifests" / "quickstart.yaml"
+    smoke = {"duration_s": 0.05, "max_rows": 4} if a.smoke else {"duration_s": None, "max_rows": None}
+    if a.smoke:
+        a.bench_total = a.small_total = 8  # one per class
     with tempfile.TemporaryDirectory(prefix="bench_manifests_") as tmp:
         tmp = Path(tmp)
-        small, large = with_total(tmp, a.small_total), with_total(tmp, a.bench_total)
-        warm = with_total(tmp, 8)
-        t = time.perf_counter()
-        run(warm, 2)
-        print(f"warm-up build (8 recordings, fills the JIT cache): {time.perf_counter() - t:.1f} s\n")
+        small, large = (with_total(tmp, n, smoke["duration_s"]) for n in (a.small_total, a.bench_total))
+        quick = large if a.smoke else ROOT / "manifests" / "quickstart.yaml"
+        if not a.smoke:
+            t = time.perf_counter()
+            run(with_total(tmp, 8), 2)
+            print(f"warm-up build (8 recordings, fills the JIT cache): {time.perf_counter() - t:.1f} s\n")
 
-        rows = {}
+        rows = {}  # in the smoke run, the quickstart and both benchmark sizes are one manifest: three builds
         rows["quickstart, baseline"] = q1 = run(quick, 1, instrument=True)
         rows["quickstart, candidate"] = q2 = run(quick, 2)
         b1 = None
@@ -237,7 +247,7 @@ def main() -> None:
             rows[f"benchmark[{a.bench_total}], baseline"] = b1 = run(large, 1, instrument=True)
         rows[f"benchmark[{a.bench_total}], candidate"] = b2 = run(large, 2)
         rows[f"benchmark[{a.small_total}], candidate"] = s2 = run(small, 2)
-        cap = None if a.skip_cap else run(large, 1, cap=True)
+        cap = None if a.skip_cap else run(large, 1, cap=True, max_rows=smoke["max_rows"])
 
     print("baseline = --jobs 1, candidate = --jobs 2; wall = runner.build, process = the whole command")
     print(f"  {'build':<30} {'jobs':>4}  {'recs':>5}  {'shards':>6}  {'wall s':>7}  {'process':>7}  "

@@ -1,6 +1,6 @@
 """Speed of fidelity cms against lpm on the default gearbox, in the same run (figures printed).
 
-    python benchmarks/bench_cms.py [--duration 5] [--skip-impulse-response]
+    python benchmarks/bench_cms.py [--duration 5] [--skip-impulse-response] [--smoke]
 
 The reduced casing must be in the cache (the first call reduces it: see bench_reduction.py). Prints,
 for the lumped model (baseline) and the cms model (candidate): coordinates and modes, the set-up
@@ -28,6 +28,8 @@ from datagen.machines.load import load_machine
 from datagen.sim.cms import casing_superelement, cms_model
 from datagen.sim.simulate import Settings, default_scenario, simulate
 
+SMOKE_CASING = {"cms.casing.element_size": 0.03, "cms.casing.element_order": 1, "cms.casing.n_modes": 60}
+
 
 def speed(machine, settings: Settings, duration: float) -> dict:
     sc = default_scenario(machine, "bearing_outer_race")
@@ -43,8 +45,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--duration", type=float, default=5.0)
     ap.add_argument("--skip-impulse-response", action="store_true")
+    ap.add_argument("--smoke", action="store_true", help="a coarse casing (30 mm trilinear elements, 60 modes; "
+                    "reduced, not read from the cache, on first use) and 0.02 s: a quick run of every measurement, "
+                    "figures meaningless")
     args = ap.parse_args()
-    m = load_machine("unsw_spur_gearbox")
+    if args.smoke:
+        args.duration = 0.02
+    m = load_machine("unsw_spur_gearbox", SMOKE_CASING if args.smoke else {})
     lpm = speed(m, Settings(), args.duration)  # first, in a process that holds nothing else yet
 
     t = time.perf_counter()

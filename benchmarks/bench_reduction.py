@@ -1,7 +1,7 @@
 """Craig-Bampton reduction of the default gearbox casing: time, peak memory, reduced size, accuracy.
 
-    python benchmarks/bench_reduction.py [--element-size 0.0125] [--f-cut 40000] [--n-modes 140]
-                                         [--skip-check]
+    python benchmarks/bench_reduction.py [--element-size 0.0125] [--element-order 2] [--f-cut 40000] [--n-modes 140]
+                                         [--skip-check] [--smoke]
 
 The casing is the default machine's (``unsw_spur_gearbox``, ``cms.casing``). Prints the mesh
 (elements, DOFs, non-zeros) and its assembly time; then, each in a fresh process
@@ -32,14 +32,14 @@ from datagen.machines.load import load_machine
 from datagen.sim.cms import casing_geometry
 
 
-def _reduce_in_child(element_size: float, n_modes: int | None, f_cut: float | None) -> dict:
+def _reduce_in_child(element_size: float, order: int, n_modes: int | None, f_cut: float | None) -> dict:
     code = (
         "import json, resource, time, sys\n"
         "from datagen.fe.casing import casing_model, hub_boundary\n"
         "from datagen.fe.reduction import reduce\n"
         "from datagen.machines.load import load_machine\n"
         "from datagen.sim.cms import casing_geometry\n"
-        f"g = casing_geometry(load_machine()); model = casing_model(g, {element_size})\n"
+        f"g = casing_geometry(load_machine()); model = casing_model(g, {element_size}, {order})\n"
         "t = time.perf_counter()\n"
         f"se = reduce(model, hub_boundary(g), 'casing', n_modes={n_modes}, f_cut={f_cut})\n"
         "print(json.dumps({'seconds': time.perf_counter() - t, 'n_boundary': se.n_boundary,"
@@ -74,19 +74,25 @@ def accuracy(model, se, n_check: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--element-size", type=float, default=0.0125)
+    ap.add_argument("--element-order", type=int, default=2, choices=(1, 2))
     ap.add_argument("--f-cut", type=float, default=40e3)
     ap.add_argument("--n-modes", type=int, default=140)
     ap.add_argument("--skip-check", action="store_true")
+    ap.add_argument("--smoke", action="store_true", help="30 mm trilinear elements, 10 modes or those below 3 kHz, "
+                    "10 modes checked: a quick run of every measurement, figures meaningless")
     args = ap.parse_args()
+    n_check = 10 if args.smoke else 100
+    if args.smoke:
+        args.element_size, args.element_order, args.n_modes, args.f_cut = 0.03, 1, 10, 3e3
 
     g = casing_geometry(load_machine())
     t = time.perf_counter()
-    model = casing_model(g, args.element_size)
+    model = casing_model(g, args.element_size, args.element_order)
     print(f"casing {g.width} x {g.height} x {g.depth} m, walls {g.wall} m, element size {args.element_size} m: "
           f"{model.n_dofs} DOF, {model.K.nnz / 1e6:.1f} M non-zeros in K, assembled in {time.perf_counter() - t:.1f} s "
           f"(20-node hexahedra, rigid links, pads)")
     for n_modes, f_cut in ((args.n_modes, None), (None, args.f_cut)):
-        r = _reduce_in_child(args.element_size, n_modes, f_cut)
+        r = _reduce_in_child(args.element_size, args.element_order, n_modes, f_cut)
         what = f"{n_modes} modes" if n_modes else f"modes below {f_cut / 1e3:.0f} kHz"
         print(f"Craig-Bampton, {what}: {r['seconds']:.1f} s, peak memory {r['peak_gb']:.2f} GB (assembly included); "
               f"reduced size {r['n_boundary']} boundary + {r['n_modal']} modal = {r['n_boundary'] + r['n_modal']} DOF, "
@@ -94,7 +100,7 @@ def main() -> None:
     print(f"this process: peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6:.2f} GB")
     if not args.skip_check:
         se = reduce(model, hub_boundary(g), "casing", n_modes=args.n_modes)
-        accuracy(model, se, 100)
+        accuracy(model, se, n_check)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Training and inference throughput of the classifiers on the CPU, in windows per second (figures printed).
 
-    python benchmarks/bench_training.py [--threads 1 2] [--batch 64] [--seconds 3]
+    python benchmarks/bench_training.py [--threads 1 2] [--batch 64] [--seconds 3] [--smoke]
 
 For each model (``wdcnn``, ``resnet1d`` on 2048-sample single-channel windows; ``logreg``, ``mlp`` on 20
 indicator features): a training step (forward, cross-entropy, backward, Adam) and inference in eval
@@ -93,7 +93,11 @@ def main():
     ap.add_argument("--threads", type=int, nargs="+", default=sorted({1, os.cpu_count() or 1}))
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--seconds", type=float, default=3.0, help="timing per figure")
+    ap.add_argument("--smoke", action="store_true", help="one thread, batches of 4, 0.01 s per figure, a dataset of "
+                    "4 recordings: a quick run of every measurement, figures meaningless")
     a = ap.parse_args()
+    if a.smoke:
+        a.threads, a.batch, a.seconds = [1], 4, 0.01
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"torch {torch.__version__}, {os.cpu_count()} cores, load average {load:.1f}; batch {a.batch}; "
           "windows (or feature vectors) per second, median of repeats")
@@ -107,7 +111,7 @@ def main():
             print(f"{name:<10} {threads:>7} {train:>10.0f} {infer:>10.0f} {params:>11,}")
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:
-        synthetic_dataset(tmp)
+        synthetic_dataset(tmp, 4 if a.smoke else 32)
         print(f"loader: WindowDataset + DataLoader, 2048-sample windows, hop 1024, per-window standardisation: "
               f"{loader_rate(tmp, a.batch, a.seconds):.0f} windows/s; order domain (order_domain=512, resampled "
               f"when the dataset is opened, not per window): {loader_rate(tmp, a.batch, a.seconds, 512):.0f} windows/s")

@@ -183,9 +183,7 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     storage.remove_temporaries(out)
     specs = plan(manifest)
     shards = shards_for(manifest, specs)
-    schema_args = {"n_samples": _n_samples(manifest), "sensors": tuple(manifest.sensors),
-                   "extra_columns": indicator_columns(manifest),
-                   "label_names": tuple(manifest.label_names)}
+    schema_args = shard_schema_args(manifest)
     # done: the shard and its summary (a kill between the two renames leaves a shard without summary)
     todo = [s for s in shards if not (storage.exists(f"{out}/data/{s.name}")
                                       and storage.exists(f"{out}/.build/{s.name}.json"))]
@@ -210,6 +208,13 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     return BuildSummary(out, len(specs), sum(len(r["labels"]) for r in results), len(shards) - len(todo),
                         sum(len(s["errors"]) for s in summaries), wall, sum(r["seconds"] for r in results), n_jobs,
                         tuple(visibility_warnings(manifest, summaries)))
+
+
+def shard_schema_args(manifest) -> dict:
+    """The :func:`~datagen.dataset.storage.row_schema` arguments of the manifest's shards (what
+    :func:`run_shard` takes)."""
+    return {"n_samples": _n_samples(manifest), "sensors": tuple(manifest.sensors),
+            "extra_columns": indicator_columns(manifest), "label_names": tuple(manifest.label_names)}
 
 
 def _n_samples(manifest) -> int:
@@ -261,8 +266,7 @@ def _finish(out, manifest, digest, shards, summaries) -> None:
         split = counts.setdefault(s["split"], {n: 0 for n in names})
         for label in s["labels"]:
             split[names[label]] += 1
-    schema = storage.row_schema(_n_samples(manifest), tuple(manifest.sensors), indicator_columns(manifest),
-                                label_names=tuple(names))
+    schema = storage.row_schema(**shard_schema_args(manifest))
     info = manifest.to_dict()
     storage.write_index(out, info, names, schema, counts, [f"data/{s.name}" for s in shards],
                         manifest_sha256=digest, n_errors=len(errors))

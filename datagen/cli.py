@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+from . import __version__
 from .machines.load import MachineError, describe_machine, list_presets, load_machine
 from .sim.scenario import FAULT_TYPES
 
@@ -47,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="datagen",
         description="Physically simulated, labelled gearbox and bearing vibration recordings.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     commands = parser.add_subparsers(title="commands", required=True, metavar="COMMAND")
 
     sim = commands.add_parser(

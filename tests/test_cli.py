@@ -119,6 +119,20 @@ def test_machines_lists_and_shows(capsys):
     assert code == 2 and "unknown machine preset" in err
 
 
+def test_version_and_the_training_commands_help(capsys):
+    code, out, _ = run(capsys, "--version")
+    assert code == 0 and out == f"datagen {datagen.__version__}\n"
+    from training import evaluate, train
+
+    for module, example in ((train, "python -m training.train --data datasets/quickstart --model wdcnn"),
+                            (evaluate, "python -m training.evaluate --checkpoint runs/wdcnn/model.pt")):
+        with pytest.raises(SystemExit) as done:
+            module.main(["--help"])
+        out = capsys.readouterr().out
+        assert done.value.code == 0 and "::" not in out and "``" not in out
+        assert f"examples:\n  {example}" in out and "\nexit codes: 0 done, 2 bad input" in out
+
+
 def test_package_face():
     assert datagen.__version__ == "0.1.0"
     assert datagen.simulate is sim.simulate

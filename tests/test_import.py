@@ -170,6 +170,12 @@ def test_cli(tmp_path, capsys):
     ds = storage.open_dataset(out)
     assert ds.counts() == {"test": {"outer_race": 2}} and ds.row("OuterRaceFault_0")["fault_type"] == "bearing_outer_race"
     assert main(base + ["--label", "outer_race"]) == 2  # already there
+    capsys.readouterr()
+    assert main(["inspect", out]) == 0
+    shown = capsys.readouterr().out  # what dataset.json does not say is unknown, not 'vNone' or 'size 0 mm'
+    assert shown.startswith(f"{out}  (real version unknown, imported by gearbox-datagen ")
+    assert "  outer_race  size unknown, severity unknown, speed 25 Hz, load 0 N·m" in shown
+    assert "None" not in shown and "0 mm" not in shown
     with pytest.raises(SystemExit) as exit_:
         main(["import", files[0], "--label", "x", "--out", str(tmp_path / "bad"), "--fs", "-3"])
     assert exit_.value.code == 2

@@ -15,7 +15,6 @@ names; the same per recording, from the mean class probabilities of its windows,
 """
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -27,6 +26,7 @@ from tqdm import tqdm
 
 from datagen.dataset import storage
 
+from . import parser
 from .data import FeatureDataset, WindowDataset
 from .metrics import classification_metrics, plot_confusion
 from .models import SIGNAL_MODELS, load_classifier
@@ -145,8 +145,7 @@ def summary(metrics: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m training.evaluate", description=__doc__.split("\n\n")[0],
-                                epilog="exit codes: 0 done, 2 bad input (checkpoint, dataset, split, labels).")
+    p = parser("python -m training.evaluate", __doc__, "0 done, 2 bad input (checkpoint, dataset, split, labels).")
     p.add_argument("--checkpoint", required=True, metavar="MODEL.pt")
     p.add_argument("--data", required=True, metavar="DIR_OR_URL", help="a dataset in the shard schema")
     p.add_argument("--out", metavar="DIR", help="where to write metrics.json, confusion.png, predictions.csv")

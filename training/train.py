@@ -22,7 +22,6 @@ Exit codes: 0 done, 2 bad input (arguments, dataset, leaking splits).
 """
 from __future__ import annotations
 
-import argparse
 import copy
 import json
 import sys
@@ -36,6 +35,7 @@ from tqdm import tqdm
 
 from datagen.dataset import storage
 
+from . import parser
 from .data import feature_columns
 from .evaluate import dataset_for, device_for, predict, score, summary
 from .metrics import classification_metrics, plot_confusion, plot_curves
@@ -223,8 +223,8 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m training.train", description=__doc__.split("\n\n")[0],
-                                epilog="exit codes: 0 done, 2 bad input (arguments, dataset, leaking splits).")
+    p = parser("python -m training.train", __doc__, "0 done, 2 bad input (arguments, dataset, leaking splits, "
+               "checkpoint).")
     p.add_argument("--data", metavar="DIR_OR_URL", help="dataset (required for a new run)")
     p.add_argument("--model", choices=list(MODELS), help=f"default {DEFAULTS['model']}")
     p.add_argument("--out", required=True, metavar="DIR", help="run folder, e.g. runs/NAME")

@@ -46,7 +46,7 @@ from . import storage
 
 FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".wav": "wav", ".npy": "npy", ".npz": "npz"}
 SHARD_BYTES = 256e6
-SOURCE = "datagen import"
+SOURCE = storage.IMPORTED
 
 
 @dataclass(frozen=True)

@@ -46,6 +46,7 @@ ROW_GROUP_BYTES = 32 * 2**20  # uncompressed bytes per row group (the signals do
 SPLIT_ORDER = ("train", "validation", "test")
 SHARD_RE = re.compile(r"^(?P<split>\w+(?:\.\w+)*)-(?P<i>\d{5})-of-(?P<n>\d{5})\.parquet$")
 FORMAT = "gearbox-datagen/2"  # 2: snr_db and fault_visibility columns
+IMPORTED = "datagen import"  # manifest.source of measured recordings (their fault sizes are not known)
 
 _BASE = [
     ("sample_id", pa.string()),
@@ -984,8 +985,7 @@ def inspect(path_or_url) -> str:
     cols = ["split", "label_name", "speed_hz", "load_nm", "fault_size_mm", "fault_severity"]
     t = d.to_table(columns=cols)
     names = d.label_names
-    lines = [f"{d.url}" + (f"  ({d.info['name']} v{d.info.get('version')}, gearbox-datagen "
-                           f"{d.info.get('code_version')})" if d.info.get("name") else "")]
+    lines = [f"{d.url}  ({_provenance(d.info)})"]
     n = json.loads((d.schema.metadata or {}).get(N_SAMPLES_KEY, b"null"))
     fs = pc.unique(d.to_table(columns=["fs_hz"])["fs_hz"]).to_pylist()
     sig = [f.name for f in d.schema if is_signal(f.type)]
@@ -1012,10 +1012,12 @@ def inspect(path_or_url) -> str:
     lines.append("  by split: " + "; ".join(
         f"{s}: speed {rng(t['speed_hz'].to_numpy()[split == s])} Hz, load {rng(t['load_nm'].to_numpy()[split == s])} N·m"
         for s in d.splits))
+    imported = (d.info.get("manifest") or {}).get("source") == IMPORTED
     for c in classes:
         m = label == c
-        lines.append(f"  {c.ljust(w)}  size {rng(t['fault_size_mm'].to_numpy()[m])} mm, severity "
-                     f"{rng(t['fault_severity'].to_numpy()[m])}, speed {rng(t['speed_hz'].to_numpy()[m])} Hz, "
+        fault = ("size unknown, severity unknown" if imported else
+                 f"size {rng(t['fault_size_mm'].to_numpy()[m])} mm, severity {rng(t['fault_severity'].to_numpy()[m])}")
+        lines.append(f"  {c.ljust(w)}  {fault}, speed {rng(t['speed_hz'].to_numpy()[m])} Hz, "
                      f"load {rng(t['load_nm'].to_numpy()[m])} N·m")
     lines += ["", "on disk"]
     total = 0
@@ -1025,6 +1027,15 @@ def inspect(path_or_url) -> str:
         lines.append(f"  {s}: {int(np.sum(split == s))} rows in {len(sizes)} shard(s), {_human(sum(sizes))}")
     lines.append(f"  total: {t.num_rows} rows, {_human(total)}")
     return "\n".join(lines)
+
+
+def _provenance(info: dict) -> str:
+    """What ``dataset.json`` says of a dataset's origin, "unknown" for what it does not."""
+    if not info:
+        return "no dataset.json: splits from the shard names, nothing to check the shards against"
+    version = "version unknown" if info.get("version") is None else f"v{info['version']}"
+    made = "imported by" if (info.get("manifest") or {}).get("source") == IMPORTED else "built by"
+    return f"{info.get('name') or 'unnamed'} {version}, {made} gearbox-datagen {info.get('code_version') or 'unknown'}"
 
 
 def _human(n: float) -> str:

@@ -40,7 +40,7 @@ MIN_SHARDS_PER_SPLIT = 8  # parallelism and progress granularity for small datas
 
 
 class BuildError(RuntimeError):
-    """The build failed (a sample with fail_fast...)."""
+    """The build stopped: a sample failed with fail_fast, or the backend is unknown (exit 1)."""
 
 
 class OutputError(ValueError):

@@ -16,8 +16,9 @@ tracking from the tacho pulses) before windowing: windows are then ``window`` an
 removes the speed from the window length. ``fs=F`` instead resamples every recording whose ``fs_hz``
 differs to F Hz (polyphase, see :func:`resample`), so a model trained at one rate reads data recorded at
 another. :class:`FeatureDataset` gives one item per recording: the numeric columns beyond the standard
-ones (stored condition indicators), for feature baselines. A corrupt or truncated shard raises
-:class:`datagen.dataset.storage.CorruptShardError` naming the file.
+ones (stored condition indicators), for feature baselines. A corrupt or truncated shard, or one whose
+sha256 is not the one ``dataset.json`` lists, raises :class:`datagen.dataset.storage.CorruptShardError`
+naming the file.
 """
 from __future__ import annotations
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from datagen.sim import bearing as brg
+
 TWO_PI = 2.0 * np.pi
 
 
@@ -44,11 +46,12 @@ class Reference:
     linearised ``K0, C0``); the mesh damping acts only inside the mesh force law. Bearings of a shaft
     turning backwards are evaluated in the frame mirrored about y (their x row of ``G`` changes sign),
     the frame of the force model's ball angles. The nonlinear forces follow the documented physics
-    (:mod:`datagen.sim.bearing`): normal approach ``(n.d - c_r) cos(alpha) - defect depth``, radial
-    force ``K cos(alpha) max(., 0)^1.5 n`` per ball, the approach reduced by the ball's size deficit
+    (:mod:`datagen.sim.bearing`): normal approach ``(n.d - c_r) cos(alpha)``, radial force
+    ``K cos(alpha) max(., 0)^1.5 n`` per ball, of which the share over a defect
+    (:func:`~datagen.sim.bearing.contact_share`, the defect centred on the track) loses its depth, the approach reduced by the ball's size deficit
     and the outer and inner race surfaces under it (interpolated on their tables, the inner one turning
     with the ring); the external forces of the simulator's excitation at time ``t`` (deterministic
-    ones only); no cage wander (slip 0) and race defects or ball defects always in contact; the mesh force ``max(k delta + c v, 0)`` in contact (``delta = G q - e``), 0 inside the
+    ones only); no cage wander (slip 0) and ball defects on the track (no wander); the mesh force ``max(k delta + c v, 0)`` in contact (``delta = G q - e``), 0 inside the
     backlash, ``min(k (delta + b) + c v, 0)`` on the back flank.
 
     Initial state ``q_s``: the unique solution of ``K q = F + G^T f_s`` together with ``G q = xi_s``
@@ -95,27 +98,32 @@ class Reference:
             surface = (np.interp(ang % TWO_PI, grid, np.append(fm.surf_outer[b], fm.surf_outer[b, 0]))
                        + np.interp((ang - fm.ring_rate[b] * th) % TWO_PI, grid,
                                    np.append(fm.surf_inner[b], fm.surf_inner[b, 0])))
-            depth = np.zeros(nj)
+            depth, width, race = np.zeros(nj), np.zeros(nj), np.zeros(nj, dtype=int)
             for dd in np.flatnonzero(fm.d_bearing == b):
-                extent, table = fm.d_extent[dd], fm.d_table[dd]
+                extent, table = fm.d_extent[dd], fm.d_table[dd, :fm.d_points[dd]]
                 grid = np.linspace(0.0, extent, table.size)
                 pos = fm.d_pos0[dd] + fm.d_rate[dd] * th
                 if fm.d_kind[dd] == 2:  # ball spot: faces the outer race, half a spin later the inner
                     j = fm.d_first[dd] + fm.d_ball[dd]
-                    for half in (0.0, np.pi):
-                        rel = (pos + half) % TWO_PI
+                    for half in (0, 1):
+                        rel = (pos + half * np.pi) % TWO_PI
                         if rel < extent:
                             depth[j] += np.interp(rel, grid, table)
+                            width[j], race[j] = fm.d_width[dd], half
                 else:
                     js = np.arange(fm.d_first[dd], fm.d_first[dd] + fm.d_count[dd])
                     rel = (ang[js] - pos) % TWO_PI
                     inside = rel < extent
                     depth[js[inside]] += np.interp(rel[inside], grid, table)
+                    width[js[inside]], race[js[inside]] = fm.d_width[dd], fm.d_kind[dd]
             ca = fm.cos_alpha[b]
             c, s = np.cos(ang), np.sin(ang)
-            delta = np.maximum((xi[2 * b] * c + xi[2 * b + 1] * s - fm.clearance[b] - fm.ball_gap[b, :nj] - surface) * ca
-                               - depth, 0.0)
-            Q = fm.hertz[b] * delta**1.5
+            intact = np.maximum((xi[2 * b] * c + xi[2 * b + 1] * s - fm.clearance[b] - fm.ball_gap[b, :nj] - surface) * ca, 0.0)
+            delta = np.maximum(intact - depth * ca, 0.0)
+            # the share of each contact over a defect centred on it (a Hertz ellipse of half-width a across)
+            share = np.array([brg.contact_share(0.0, w, np.sqrt(fm.ellipse[b, r] * h)) if dp > 0 else 0.0
+                              for w, r, h, dp in zip(width, race, intact, depth)])
+            Q = fm.hertz[b] * ((1 - share) * intact**1.5 + share * delta**1.5)
             out[2 * b], out[2 * b + 1] = -ca * (Q @ c), -ca * (Q @ s)
         v = self.G[2 * self.n_b:] @ qd
         for m in range(self.n_m):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from datagen.machines.load import load_machine
-from datagen.sim.excitation import (OrnsteinUhlenbeck, RandomWalk, cage_wander_step, contact_share, lever,
+from datagen.sim.excitation import (OrnsteinUhlenbeck, RandomWalk, cage_wander_step, lever,
                                     loaded_speed)
 from datagen.sim.scenario import LoadProfile, SpeedProfile
 from datagen.sim.simulate import default_scenario, sensor_rows, simulate
@@ -105,10 +105,7 @@ def test_cage_random_walk_gives_the_stated_ball_pass_jitter():
     assert a[-1, 0] == b[0, 0]
 
 
-def test_ball_defect_contact_share_and_wander_statistics():
-    assert contact_share(np.array([0.0]), 0.5e-3, 0.2e-3)[0] == 1.0  # on the track
-    assert contact_share(np.array([1e-3]), 0.5e-3, 0.2e-3)[0] == 0.0  # off it
-    assert contact_share(np.array([0.5e-3]), 0.5e-3, 0.2e-3)[0] == pytest.approx(0.5)  # half across the edge
+def test_ball_defect_wander_statistics():
     ou = OrnsteinUhlenbeck([1.0], [50e-5], 1e-5, np.random.default_rng(1))
     x = np.concatenate([ou.block(200001)[:, 0] for _ in range(3)])
     assert np.std(x) == pytest.approx(1.0, rel=0.1)

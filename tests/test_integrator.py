@@ -153,29 +153,31 @@ def _same_force_model(a, b):
 
 def test_reference_bearing_rig_outer_race():
     """Outer-race spall, 0.01 s after a 5.3 ms lead-in (two impacts): the kernel at the default
-    oversampling (h = 5.2 us) within 1e-2 relative rms of the reference (3.3e-3 measured), and at
-    half the step four times closer (9.6e-4 measured: second order)."""
+    oversampling (h = 5.2 us) within 1e-2 relative rms of the reference (3.2e-4 measured; refined
+    near the spall's edges), and unrefined at h/2 and h/4 second order (1.6e-4, then 4.0e-5)."""
     recs = {}
-    for ovs in (4, 8):
+    for ovs in (4, 8, 16):  # the default step with its refinement; unrefined at h/2 and h/4 for the order
         machine, _, recs[ovs] = run("bearing_rig", "bearing_outer_race", 0.01, seed=1, record_forces=True,
-                                    settle_s=0.0, oversampling=ovs,
+                                    settle_s=0.0, oversampling=ovs, refine_depth=0.2e-6 if ovs == 4 else 1.0,
                                     overrides={**steady("bearing_rig"), "operating.radial_load_n": 1000})
-    d4, d8 = recs[4].diagnostics, recs[8].diagnostics
+    d4, d8, d16 = (recs[k].diagnostics for k in (4, 8, 16))
     assert _same_force_model(d4["force_model"], d8["force_model"])
-    t4, t8 = d4["t_internal"], d8["t_internal"]
-    np.testing.assert_allclose(t8[1::2], t4, rtol=0, atol=1e-12)
-    ref = Reference(machine, recs[8])
+    t4, t16 = d4["t_internal"], d16["t_internal"]
+    np.testing.assert_allclose(t16[3::4], t4, rtol=0, atol=1e-12)
+    ref = Reference(machine, recs[16])
     assert ref.static_residual < 1e-10
-    acc, frc = ref.solve(t8, max_step=t4[1] - t4[0])
-    err4 = rel_rms(d4["accel_internal"], acc[1::2])
-    err8 = rel_rms(d8["accel_internal"], acc)
+    acc, frc = ref.solve(t16, max_step=t4[1] - t4[0])
+    err4 = rel_rms(d4["accel_internal"], acc[3::4])
+    err8 = rel_rms(d8["accel_internal"], acc[1::2])
+    err16 = rel_rms(d16["accel_internal"], acc)
+    print(f"relative rms error: {err4[0]:.2e} at h, {err8[0]:.2e} at h/2, {err16[0]:.2e} at h/4")
     assert np.all(err4 < 1e-2), err4
-    assert np.all(err8 < 0.35 * err4), (err4, err8)
+    assert np.all(err16 < 0.35 * err8), (err8, err16)
     assert np.max(np.abs(acc)) > 100.0  # the window holds the impacts (peak ~300 m/s^2)
     # forces: the kernel records the Hertz force of the shaft on the bearing (minus the restoring one)
     f4 = d4["forces"]
     static = -d4["force_model"].f_s
-    ferr = rel_rms(f4 - static, -frc[1::2] - static)  # fluctuating part: 4.6-5.2e-4 measured
+    ferr = rel_rms(f4 - static, -frc[3::4] - static)  # fluctuating part: 4.6-5.2e-4 measured
     assert np.all(ferr < 2e-3), ferr
     # static reactions: 1000 N and the rotor's weight at midspan shared by the two bearings
     shaft = machine.shafts["rotor"]
@@ -258,36 +260,39 @@ def _peak_frequency(x, fs, lo, hi):
 
 @pytest.mark.parametrize("name, fault", [("bearing_rig", "bearing_outer_race"), ("unsw_spur_gearbox", "bearing_inner_race")])
 def test_step_halving(name, fault):
-    """Same scenario and seed at oversampling 4, 8, 16 (same output rate): the squared-envelope line at
-    the fault frequency and its second harmonic change by < 1 % from 4 to 8 and less again from 8 to
-    16; the housing resonance peak by < 0.1 %. Without the refinement of steps through a spall's
-    abrupt exit the 4 -> 8 change was ~3 % (the impact's force history sampled by a few steps); with
-    four sub-steps there it is ~0.2 %."""
+    """Same scenario and seed at oversampling 4, 8, 16 (same output rate), without the refinement of
+    steps over a defect's steep parts: the squared-envelope line at the fault frequency and its
+    second harmonic converge (the 8 -> 16 change below half the 4 -> 8 one), the housing resonance
+    peak moves by < 0.1 %. At the default step with its refinement the lines are within 1 % of
+    those at 16 (bearing_rig: 0.5 %; 3.4 % with the refinement threshold at 0.5 um per step)."""
     duration = 1.0
     recs = {}
-    for ovs in (4, 8, 16):
-        machine, sc, recs[ovs] = run(name, fault, duration, seed=3, record_forces=True, oversampling=ovs)
+    for key, ovs, depth in (("default", 4, Settings().refine_depth), (4, 4, 1.0), (8, 8, 1.0), (16, 16, 1.0)):
+        machine, sc, recs[key] = run(name, fault, duration, seed=3, record_forces=True, oversampling=ovs,
+                                     refine_depth=depth)
     # identical random streams: the slip, phases and defect tables do not depend on the step
-    for ovs in (8, 16):
-        assert _same_force_model(recs[4].diagnostics["force_model"], recs[ovs].diagnostics["force_model"])
+    for key in (8, 16, "default"):
+        assert _same_force_model(recs[4].diagnostics["force_model"], recs[key].diagnostics["force_model"])
     b = machine.bearings[sc.faults[0].bearing]
     shaft_hz = machine.operating.speed_hz * recs[4].diagnostics["operating_point"].model.line_ratio[b.shaft]
     bf = bearing_frequencies(b.n_balls, b.ball_diameter, b.pitch_diameter, np.degrees(b.contact_angle), shaft_hz)
     f0 = bf.bpfo if fault == "bearing_outer_race" else bf.bpfi
     f_res = b.pedestal.resonator_frequency
     amp, peak = {}, {}
-    for ovs, rec in recs.items():
+    for key, rec in recs.items():
         x, fs = _internal(rec, duration)
         assert len(x) == round(duration * fs)
         freqs, ses = envelope_spectrum(x, fs, band=(0.7 * f_res, 1.3 * f_res))
-        amp[ovs] = np.array([band_amplitude(freqs, ses, k * f0) for k in (1, 2)])
-        peak[ovs] = _peak_frequency(x, fs, 0.8 * f_res, 1.2 * f_res)
+        amp[key] = np.array([band_amplitude(freqs, ses, k * f0) for k in (1, 2)])
+        peak[key] = _peak_frequency(x, fs, 0.8 * f_res, 1.2 * f_res)
     d48 = amp[8] / amp[4] - 1
     d816 = amp[16] / amp[8] - 1
-    assert np.all(np.abs(d48) < 1e-2), d48
-    assert np.all(np.abs(d816) < np.maximum(np.abs(d48), 2e-3)), (d48, d816)
-    for ovs in (8, 16):
-        assert abs(peak[ovs] / peak[4] - 1) < 1e-3, peak
+    default = amp["default"] / amp[16] - 1
+    print(f"{name}: line changes 4->8 {d48}, 8->16 {d816}; default step against 16: {default}")
+    assert np.all(np.abs(d816) < np.maximum(0.5 * np.abs(d48), 2e-3)), (d48, d816)
+    assert np.all(np.abs(default) < 1e-2), default
+    for key in (8, 16):
+        assert abs(peak[key] / peak[4] - 1) < 1e-3, peak
 
 
 @pytest.mark.parametrize("ovs", [4, 8])

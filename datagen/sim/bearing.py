@@ -49,7 +49,8 @@ __all__ = [
     "inner_race_radius",
     "max_ball_drop",
     "outer_race_radius",
-    "contact_half_width",
+    "contact_ellipse",
+    "contact_share",
     "race_surface",
     "spin_ratio",
 ]
@@ -159,19 +160,51 @@ def hertz_constant(bearing: Bearing) -> float:
         raise ValueError("inner_groove_conformity: must exceed 0.5")
     if not f_o > 0.5:
         raise ValueError("outer_groove_conformity: must exceed 0.5")
+    reduced_modulus = bearing.material.young / (1.0 - bearing.material.poisson**2)
+    k_i, k_o = (_contact_constant(*_curvatures(bearing, race), reduced_modulus) for race in ("inner", "outer"))
+    return (k_i ** (-2.0 / 3.0) + k_o ** (-2.0 / 3.0)) ** -1.5
+
+
+def _curvatures(bearing: Bearing, race: str) -> tuple[float, float]:
+    """Curvature sum (1/m) and difference F(rho) of the ball's contact with the ``race`` ("inner" or
+    "outer"), as in :func:`hertz_constant`."""
     d = bearing.ball_diameter
     gamma = d * math.cos(bearing.contact_angle) / bearing.pitch_diameter
-    inner_race = 2.0 * gamma / (1.0 - gamma)
-    outer_race = -2.0 * gamma / (1.0 + gamma)
+    groove = bearing.inner_groove_conformity if race == "inner" else _outer_conformity(bearing)
+    along = 2.0 * gamma / (1.0 - gamma) if race == "inner" else -2.0 * gamma / (1.0 + gamma)
+    denominator = 4.0 - 1.0 / groove + along
+    return denominator / d, abs(1.0 / groove + along) / denominator
+
+
+def contact_ellipse(bearing: Bearing) -> np.ndarray:
+    """Squared semi-axes of the ball's contact ellipses per metre of the ball's total elastic approach:
+    ``[[a_o^2, b_o^2], [a_i^2, b_i^2]] / delta`` (m), outer race then inner race; ``a`` across the
+    rolling direction, ``b`` along it.
+
+    Notes
+    -----
+    For one contact of curvature sum ``1/R`` and ellipticity ``kappa = a/b`` (:func:`_ellipticity_parameter`),
+    [Hamrock]'s semi-axis ``a = (6 kappa^2 E(m) Q R / (pi E'))^(1/3)`` and approach
+    ``delta_r = K(m) (9/(2 E(m) R) (Q / (pi kappa E'))^2)^(1/3)`` give ``a^2 = 2 kappa^2 E(m) R delta_r / K(m)``,
+    ``b = a / kappa``. The two contacts in series share the total approach as
+    ``delta_r / delta = K_r^(-2/3) / (K_i^(-2/3) + K_o^(-2/3))``.
+
+    >>> from datagen.machines.load import load_machine
+    >>> ab = contact_ellipse(load_machine("bearing_rig").bearings["de"])
+    >>> [round(float(v) * 1e3, 2) for v in np.sqrt(ab[:, 0] * 3e-6)]  # a (mm) at 3 um approach, outer and inner
+    [0.46, 0.48]
+    """
+    _check_geometry(bearing)
     reduced_modulus = bearing.material.young / (1.0 - bearing.material.poisson**2)
-    constants = []
-    for groove, race in ((f_i, inner_race), (f_o, outer_race)):
-        denominator = 4.0 - 1.0 / groove + race
-        constants.append(
-            _contact_constant(denominator / d, abs(1.0 / groove + race) / denominator, reduced_modulus)
-        )
-    k_i, k_o = constants
-    return (k_i ** (-2.0 / 3.0) + k_o ** (-2.0 / 3.0)) ** -1.5
+    out, compliance = np.zeros((2, 2)), np.zeros(2)
+    for r, race in enumerate(("outer", "inner")):
+        sum_rho, diff_rho = _curvatures(bearing, race)
+        m = _ellipticity_parameter(diff_rho)
+        kappa = 1.0 / math.sqrt(1.0 - m)
+        compliance[r] = _contact_constant(sum_rho, diff_rho, reduced_modulus) ** (-2.0 / 3.0)
+        a2 = 2.0 * kappa**2 * ellipe(m) / (ellipk(m) * sum_rho)
+        out[r] = a2, a2 / kappa**2
+    return out * (compliance / compliance.sum())[:, None]
 
 
 # --------------------------------------------------------------------------------------------
@@ -272,18 +305,59 @@ def _ball_envelope(depth: np.ndarray, spacing: float, radius: float) -> np.ndarr
 
     ``c(s) = min_u [depth(u) + R - sqrt(R^2 - (u - s)^2)]`` over ``|u - s| <= R``, the surface
     being undamaged (depth 0) beyond the table: the ball rests on the highest points within its
-    reach and cannot follow pits narrower than its curvature allows (flat race approximation, the
-    same as :func:`max_ball_drop`).
+    reach and cannot follow pits narrower than its curvature allows. ``radius`` is the ball's over
+    a flat surface, ``1 / (1/R -+ 1/r)`` over a concave / convex race of radius ``r`` (the same
+    relative curvature as :func:`max_ball_drop`, to second order). Beyond the table's length the
+    undamaged surface is never closer than its ends, so the reach stops there.
     """
-    reach = int(radius // spacing)
-    padded = np.concatenate([np.zeros(reach), depth, np.zeros(reach)])
     n = depth.size
+    reach = min(int(radius // spacing), n)
+    padded = np.concatenate([np.zeros(reach), depth, np.zeros(reach)])
     drop = depth.copy()
     for k in range(1, reach + 1):
         cap = radius - math.sqrt(radius**2 - (k * spacing) ** 2)
         drop = np.minimum(drop, padded[reach + k : reach + k + n] + cap)
         drop = np.minimum(drop, padded[reach - k : reach - k + n] + cap)
     return drop
+
+
+def _contact_average(depth: np.ndarray, spacing: float, half_length: float) -> tuple[np.ndarray, int]:
+    """``depth`` averaged over a Hertz contact of ``half_length`` b along the rolling direction
+    (line-load weight ``1 - (y/b)^2``): what the contact, not a point, meets as a defect edge sweeps
+    across it. The table grows by ``ceil(b / spacing)`` points of undamaged surface on each side;
+    returns it and that padding."""
+    pad = int(math.ceil(half_length / spacing))
+    if pad == 0:
+        return depth, 0
+    y = np.arange(-pad, pad + 1) * spacing / half_length
+    weight = np.clip(1.0 - y**2, 0.0, None)
+    return np.convolve(np.pad(depth, pad), weight / weight.sum(), mode="same"), pad
+
+
+def contact_share(offset: float, width: float, half_width: float) -> float:
+    """Share of a contact's load over a defect strip of ``width`` (m) across the rolling direction,
+    centred ``offset`` off the contact's centre, for a Hertz contact of ``half_width`` a.
+
+    Integrated along the rolling direction the Hertz pressure gives the line load ``1 - (x/a)^2``
+    across; its share over ``[lo, hi]`` is ``F(hi/a) - F(lo/a)``, ``F(t) = (3t - t^3)/4`` with
+    ``t`` clipped to [-1, 1]: ``1.5 u - 0.5 u^3`` for a centred strip of ``u = width / 2a < 1``, 1
+    for one wider than the contact. An unloaded contact (``a = 0``) counts as covered. Plain float
+    arithmetic, so that the compiled loop uses this same function.
+
+    >>> contact_share(0.0, 1e-3, 0.5e-3), contact_share(0.0, 0.5e-3, 0.5e-3), contact_share(1e-3, 0.2e-3, 0.5e-3)
+    (1.0, 0.6875, 0.0)
+    """
+    if not half_width > 0.0:
+        return 1.0
+    hi = min(max((offset + 0.5 * width) / half_width, -1.0), 1.0)
+    lo = min(max((offset - 0.5 * width) / half_width, -1.0), 1.0)
+    return 0.25 * (3.0 * (hi - lo) - (hi**3 - lo**3))
+
+
+def _relative_radius(ball_radius: float, race_radius: float, convex: bool) -> float:
+    """Radius of a ball over a flat surface with the ball's curvature relative to a race of
+    ``race_radius`` (concave outer race, or ``convex`` inner race; ``inf``: flat)."""
+    return 1.0 / (1.0 / ball_radius + (1.0 if convex else -1.0) / race_radius)
 
 
 def _gaussian_roughness(
@@ -334,6 +408,7 @@ def defect_profile(
     n_points: int = 512,
     *,
     correlation_length: float = 0.3e-3,
+    contact_half_length: float = 0.0,
 ) -> DefectProfile:
     """Depth profile of a race or ball defect on a uniform angular grid.
 
@@ -353,6 +428,9 @@ def defect_profile(
         sampled every 0.1-0.5 mm of arc in the notes, physics.md section 2.5): long enough for the
         ball to follow most of the roughness, short enough to be broadband. The grid spacing must
         not exceed a quarter of it.
+    contact_half_length : float
+        Half-length b (m) of the ball's contact along the rolling direction (:func:`contact_ellipse`);
+        0 (the default) tabulates what a point contact meets.
 
     Returns
     -------
@@ -360,14 +438,16 @@ def defect_profile(
 
     Notes
     -----
-    *Localized* (spall of length ``L = size`` along the surface, angular extent ``L / r``): the
-    effective depth is ``C = min(depth, max_ball_drop(d, L, r))`` over the curved race (a flat one
-    under a ball defect); along ``s`` in [0, L] the profile
-    is ``C w(s)`` with ``w`` rising as a half-cosine ``(1 - cos(pi s / s_e)) / 2`` over
-    ``s_e = entry L`` (the ball de-stresses gradually as it rolls over the leading edge), flat, and
-    falling as a half-cosine over ``s_x = exit L`` (the abrupt re-stress on the trailing edge that
-    excites the resonances) ([Sawalhi] 2011). ``entry = 0`` or ``exit = 0`` gives a rectangular
-    edge (one grid step).
+    *Localized* (spall of length ``L = size`` along the surface, angular extent ``L / r``): the pit's
+    floor is ``depth w(s)`` along ``s`` in [0, L], ``w`` rising as a half-cosine ``(1 - cos(pi s / s_e)) / 2``
+    over ``s_e = entry L`` (a leading edge worn smooth), flat, and falling as a half-cosine over
+    ``s_x = exit L`` (a sharp trailing edge) ([Sawalhi] 2011); ``entry = 0`` or ``exit = 0`` gives a
+    rectangular edge (one grid step). The table is the drop of the ball centre over that floor
+    (:func:`_ball_envelope`) with the ball's curvature relative to the race's (flat for a ball
+    defect): a short spall lets the ball pivot over its leading edge onto its trailing one, never
+    deeper than :func:`max_ball_drop`, and a ball leaves a pit of depth ``C`` over about
+    ``sqrt(2 R C)``, not abruptly. With ``contact_half_length`` b > 0 it is then averaged over the
+    contact's length (:func:`_contact_average`) and ``extent`` covers ``L + 2b``.
 
     *Extended* (outer or inner race): a rough surface over ``arc`` rad, length ``L = arc r``,
     ``depth(s) = w(s) max(depth + roughness g(s), 0)`` with ``g`` from
@@ -408,12 +488,8 @@ def defect_profile(
             raise ValueError(f"size: {fault.size} m exceeds a quarter of the race circumference")
         length = fault.size
         s = np.linspace(0.0, length, n_points)
-        race = math.inf if fault.type == "bearing_ball" else radius
-        drop = max_ball_drop(d, length, race, convex=fault.type == "bearing_inner_race")
-        depth = min(fault.depth, drop) * _ramp(
-            s, length, fault.entry * length, fault.exit * length
-        )
-        return DefectProfile(extent=length / radius, depth=depth)
+        floor = fault.depth * _ramp(s, length, fault.entry * length, fault.exit * length)
+        return _rolling_drop(floor, length, radius, fault.type, d, contact_half_length)
 
     if fault.type == "bearing_ball":
         raise ValueError("extent: an extended fault must be on the outer or inner race")
@@ -431,7 +507,19 @@ def defect_profile(
     s = np.linspace(0.0, length, n_points)
     surface = fault.depth + fault.roughness * _gaussian_roughness(rng, n_points, spacing, correlation_length)
     raw = _ramp(s, length, fault.entry * length, fault.exit * length) * np.maximum(surface, 0.0)
-    return DefectProfile(extent=fault.arc, depth=_ball_envelope(raw, spacing, 0.5 * d))
+    return _rolling_drop(raw, length, radius, fault.type, d, contact_half_length)
+
+
+def _rolling_drop(floor: np.ndarray, length: float, radius: float, kind: str, ball_diameter: float,
+                  contact_half_length: float) -> DefectProfile:
+    """The defect table of a pit ``floor`` over ``length`` on a surface of ``radius``: the drop of the
+    ball centre (:func:`_ball_envelope`, relative curvature of ball and race) averaged over the
+    contact's length (:func:`_contact_average`)."""
+    spacing = length / (floor.size - 1)
+    race = math.inf if kind == "bearing_ball" else radius
+    ball = _relative_radius(0.5 * ball_diameter, race, convex=kind == "bearing_inner_race")
+    depth, pad = _contact_average(_ball_envelope(floor, spacing, ball), spacing, contact_half_length)
+    return DefectProfile(extent=(length + 2 * pad * spacing) / radius, depth=depth)
 
 
 # --------------------------------------------------------------------------------------------
@@ -607,19 +695,3 @@ def race_surface(rng: np.random.Generator, n: int, circumference: float, wavines
         r = np.fft.irfft(spec, n)
         out += roughness * r / r.std()
     return out
-
-
-def contact_half_width(bearing: Bearing, ball_load: float, K: float) -> float:
-    """Half-width (m) of the contact across the rolling direction at ``ball_load`` (N).
-
-    The elastic approach of one race is about half the ball's total ``delta = (Q / K)^(2/3)``; the
-    half-width is taken as ``a = sqrt(R_y delta / 2)`` with ``1/R_y = (2/d)(1 - 1/(2 f_i))`` the
-    transverse curvature of ball and inner groove (the sphere-on-plane relation ``a^2 = R delta``
-    with the groove's conformity; within a factor of about 1.3 of the Hertz ellipse for usual
-    conformities).
-    """
-    if not ball_load > 0:
-        return 0.0
-    delta = (ball_load / K) ** (2.0 / 3.0)
-    r_y = 0.5 * bearing.ball_diameter / (1.0 - 0.5 / bearing.inner_groove_conformity)
-    return math.sqrt(r_y * delta / 2.0)

@@ -199,15 +199,6 @@ def cage_wander_step(slip: float, n_balls: int, cage_speed: float, h: float) -> 
     return slip * math.sqrt(2 * np.pi / n_balls * cage_speed * h)
 
 
-def contact_share(offset: np.ndarray, half_width: float, defect_width: float) -> np.ndarray:
-    """Share of a ball defect of ``defect_width`` (m) that lies inside a contact band of
-    ``half_width`` when its centre is ``offset`` (m) off the contact track: overlap over the
-    narrower of the two."""
-    lo = np.maximum(-half_width, offset - defect_width / 2)
-    hi = np.minimum(half_width, offset + defect_width / 2)
-    return np.clip((hi - lo) / max(min(2 * half_width, defect_width), 1e-12), 0.0, 1.0)
-
-
 class OnClock:
     """A random process (``block(n)`` giving ``n`` values that start with the last one given) sampled
     on a fixed clock of ``rate`` Hz from ``t0`` and interpolated linearly to the times asked for, so

@@ -23,6 +23,10 @@ import numba
 import numpy as np
 from scipy.linalg import eig
 
+from .bearing import contact_share
+
+_contact_share = numba.njit(inline="always")(contact_share)
+
 _FASTMATH = {"contract", "reassoc", "arcp", "nsz"}  # keeps NaN/Inf semantics for divergence checks
 
 
@@ -118,6 +122,7 @@ class ForceModel(NamedTuple):
     ball_cos: np.ndarray  # its cos and sin
     ball_sin: np.ndarray
     ball_gap: np.ndarray  # (n_b, jmax) m, each ball's diameter deficit (a larger ball: negative)
+    ellipse: np.ndarray  # (n_b, 2) squared contact half-width across per metre of approach (m), outer and inner race
     surf_outer: np.ndarray  # (n_b, n_sf) outer-race surface depth over one turn (m; waviness and roughness)
     surf_inner: np.ndarray  # (n_b, n_sf) inner-race surface depth over one turn of the ring
     surf_max: np.ndarray  # (n_b,) largest |outer| + |inner| depth: a ball further off contact skips the lookup
@@ -131,7 +136,10 @@ class ForceModel(NamedTuple):
     d_count: np.ndarray  # int64, balls in the row
     d_ball: np.ndarray  # int64, faulty ball (ball faults)
     d_extent: np.ndarray  # rad
+    d_width: np.ndarray  # (n_d,) m across the rolling direction
+    d_reach: np.ndarray  # (n_d,) m: a defect whose centre is further off the contact's cannot touch it
     d_table: np.ndarray  # (n_d, n_pts) depth (m), entry first in the direction of travel
+    d_points: np.ndarray  # (n_d,) int64, table length in use
     d_steep: np.ndarray  # (n_d, n_pts) int8: a ball at this table point makes the next step refined
     d_pos0: np.ndarray  # (n_d,) defect angle (inner race) or ball spin angle = d_pos0 + d_rate theta
     d_rate: np.ndarray
@@ -154,7 +162,7 @@ class Inputs(NamedTuple):
     theta: np.ndarray  # (n+1,) input shaft angle from the start (rad)
     pext: np.ndarray  # (n+1, 2m) modal projection P_ext f_ext of the external forces
     cage: np.ndarray  # (n+1, n_b) cage wander: random deviation of each cage angle (rad)
-    gain: np.ndarray  # (n+1, n_d, 2) share of each defect in contact (ball faults: outer, inner race)
+    offset: np.ndarray  # (n+1, n_d, 2) m, each defect's centre off the contact track (ball faults: outer, inner race)
     spin: np.ndarray  # (n+1, n_d) random deviation of a ball defect's spin angle (rad; 0 for race defects)
 
 
@@ -190,12 +198,15 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
     n_b = fm.hertz.shape[0]
     n_m = fm.backlash.shape[0]
     n_d = fm.d_bearing.shape[0]
-    n_pts = fm.d_table.shape[1]
     n_sf = fm.surf_outer.shape[1]
     two_pi = 2.0 * np.pi
     inv_two_pi = 1.0 / two_pi
     u = np.zeros(n_c)
-    depth = np.zeros(fm.ball_cos.shape[1])
+    jmax = fm.ball_cos.shape[1]
+    depth = np.zeros(jmax)  # per ball: depth of the defects under it, the strip they cover across, its race
+    lo = np.zeros(jmax)
+    hi = np.zeros(jmax)
+    ell = np.zeros(jmax)
     xi = np.zeros(md.R.shape[0])
     fout = np.zeros(n_c)
     ffault = np.zeros(n_c)
@@ -237,26 +248,33 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                     if not faulty:
                         for j in range(nj):
                             depth[j] = 0.0
+                            lo[j] = np.inf
+                            hi[j] = -np.inf
                         faulty = True
                     ext_d = fm.d_extent[d]
                     pos0 = fm.d_pos0[d] + fm.d_rate[d] * th + inp.spin[i_a, d] * wa + inp.spin[i_b, d] * (1.0 - wa)
                     ball = fm.d_kind[d] == 2
-                    lo = fm.d_first[d] + fm.d_ball[d] if ball else fm.d_first[d]
-                    hi = lo + 1 if ball else fm.d_first[d] + fm.d_count[d]
-                    for j in range(lo, hi):
+                    j_lo = fm.d_first[d] + fm.d_ball[d] if ball else fm.d_first[d]
+                    j_hi = j_lo + 1 if ball else fm.d_first[d] + fm.d_count[d]
+                    n_pts = fm.d_points[d]
+                    for j in range(j_lo, j_hi):
                         for half in range(2 if ball else 1):
                             if ball:  # the spot on the ball faces the outer race, half a turn later the inner
                                 rel = pos0 + np.pi * half
                             else:
                                 rel = phi_c + fm.ball_off[b, j] - pos0
                             rel -= two_pi * np.floor(rel * inv_two_pi)
-                            if rel < ext_d:
-                                g = inp.gain[i_a, d, half] * wa + inp.gain[i_b, d, half] * (1.0 - wa)
+                            off = inp.offset[i_a, d, half] * wa + inp.offset[i_b, d, half] * (1.0 - wa)
+                            if rel < ext_d and abs(off) < fm.d_reach[d]:
                                 x = rel / ext_d * (n_pts - 1)
                                 i0 = min(int(x), n_pts - 2)
                                 fr = x - i0
-                                depth[j] += g * (fm.d_table[d, i0] * (1.0 - fr) + fm.d_table[d, i0 + 1] * fr)
-                                if fm.d_steep[d, i0] and g > 0.0:
+                                depth[j] += fm.d_table[d, i0] * (1.0 - fr) + fm.d_table[d, i0 + 1] * fr
+                                lo[j] = min(lo[j], off - 0.5 * fm.d_width[d])
+                                hi[j] = max(hi[j], off + 0.5 * fm.d_width[d])
+                                # the race it meets: outer for outer-race defects and the ball's outward half
+                                ell[j] = fm.ellipse[b, 1 if fm.d_kind[d] == 1 or (ball and half == 1) else 0]
+                                if fm.d_steep[d, i0]:
                                     refine[0] = 1
                 dx = xi[2 * b] + fm.xi_s[2 * b]
                 dy = xi[2 * b + 1] + fm.xi_s[2 * b + 1]
@@ -287,13 +305,14 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                         dlt -= (fm.surf_outer[b, io] * (1.0 - fo) + fm.surf_outer[b, (io + 1) % n_sf] * fo
                                 + fm.surf_inner[b, jn] * (1.0 - fn) + fm.surf_inner[b, (jn + 1) % n_sf] * fn)
                     if faulty and depth[j] != 0.0:
+                        # the share of the contact over the defect loses the defect's depth, the rest keeps its approach
                         h0 = max(dlt * ca, 0.0)
                         q0 = h0 * np.sqrt(h0)
                         fx0 += q0 * cj
                         fy0 += q0 * sj
-                        dlt -= depth[j]
-                        h = max(dlt * ca, 0.0)
-                        q = h * np.sqrt(h)
+                        eta = _contact_share(0.5 * (lo[j] + hi[j]), hi[j] - lo[j], np.sqrt(ell[j] * h0))
+                        h = max((dlt - depth[j]) * ca, 0.0)
+                        q = (1.0 - eta) * q0 + eta * h * np.sqrt(h)
                     else:
                         h = max(dlt * ca, 0.0)
                         q = h * np.sqrt(h)

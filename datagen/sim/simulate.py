@@ -25,7 +25,7 @@ from threadpoolctl import threadpool_limits
 from ..machines.schema import Machine
 from . import bearing as brg
 from .gear_mesh import mesh_stiffness
-from .excitation import (PROCESS_CLOCK, OnClock, OrnsteinUhlenbeck, RandomWalk, cage_wander_step, contact_share,
+from .excitation import (PROCESS_CLOCK, OnClock, OrnsteinUhlenbeck, RandomWalk, cage_wander_step,
                          excitation, loaded_speed)
 from .integrate import ForceModel, Inputs, State, initial_forces, modal_arrays, modal_system, new_state, run_block
 from .sensors import Decimator, PathFilter, acquire, antialias_filter, tacho_pulses
@@ -53,7 +53,7 @@ class Settings:
     steps_per_period: float = 10.0  # internal steps per period of the linearised model's highest mode
     max_internal_hz: float = 5e6  # a model needing a faster step is refused (SimulationError)
     refine_substeps: int = 4  # sub-steps of a step through the steep part of a defect
-    refine_depth: float = 0.5e-6  # m: depth change per step above which a defect is steep
+    refine_depth: float = 0.2e-6  # m: depth change per step above which a defect is steep (0.5 um: 3 % error on a spall's envelope lines at 4x)
     settle_s: float = 0.05  # simulated before t = 0 and discarded (start-up transient)
     antialias_attenuation_db: float = 90.0
     passband: float = 0.4  # fraction of fs_out kept flat by the anti-alias filter
@@ -322,10 +322,22 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
                            for i, f in enumerate(op.bearing_force)])
 
     defects = [f for f in scenario.faults if isinstance(f, BearingFault)]
-    profiles = [brg.defect_profile(f, machine.bearings[f.bearing], rng_geometry) for f in defects]
-    d_table = np.zeros((len(defects), max((len(p.depth) for p in profiles), default=2)))
+    ellipse = np.array([brg.contact_ellipse(b) for b in bearings]).reshape(n_b, 2, 2)
+    approach = [(brg.bearing_statics(machine.bearings[f.bearing], op.bearing_force[names.index(f.bearing)],
+                                     K=hertz[f.bearing]).ball_loads.max() / hertz[f.bearing]) ** (2 / 3) for f in defects]
+    races = [1 if _DEFECT_KIND[f.type] == 1 else 0 for f in defects]  # a ball defect: averaged as on the outer race
+    profiles = [brg.defect_profile(f, machine.bearings[f.bearing], rng_geometry,
+                                   contact_half_length=math.sqrt(ellipse[names.index(f.bearing), r, 1] * dl))
+                for f, r, dl in zip(defects, races, approach)]
+    n_pts = np.array([len(p.depth) for p in profiles], dtype=np.int64)
+    d_table = np.zeros((len(defects), max(n_pts, default=2)))
     d_pos0, d_rate = np.zeros(len(defects)), np.zeros(len(defects))
-    wander_std, wander_tau, widths, half_widths = [], [], [], []
+    # a race defect of no stated width spans the contact (a ball's diameter is wider than any contact)
+    widths = np.array([f.width if f.width is not None else f.size if _DEFECT_KIND[f.type] == 2
+                       else machine.bearings[f.bearing].ball_diameter for f in defects])
+    reach = np.array([0.5 * w + 2 * math.sqrt(ellipse[names.index(f.bearing), r, 0] * dl)
+                      for f, w, r, dl in zip(defects, widths, races, approach)])
+    wander_std, wander_tau, wandering = [], [], []
     for k, (f, prof) in enumerate(zip(defects, profiles)):
         i, b = names.index(f.bearing), machine.bearings[f.bearing]
         kind = _DEFECT_KIND[f.type]
@@ -333,18 +345,15 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
         d_table[k, :len(prof.depth)] = prof.depth[::-1] if kind == 1 else prof.depth
         if kind == 2:
             d_pos0[k], d_rate[k] = rng_phase.uniform(0, 2 * np.pi), brg.spin_ratio(b) * ratios[b.shaft]
-            ball_load = brg.bearing_statics(b, op.bearing_force[i], K=hertz[f.bearing]).ball_loads.max()
             spin = d_rate[k] * speed
             wander_std += [f.axis_wander * b.ball_diameter / 2] * 2
             wander_tau += [_WANDER_TURNS * 2 * np.pi / spin] * 2
-            half_widths.append(brg.contact_half_width(b, ball_load, hertz[f.bearing]))
+            wandering.append(k)
         else:
             d_pos0[k] = load_angle[i] + f.angle - prof.extent / 2
             d_rate[k] = ratios[b.shaft] if kind == 1 else 0.0
-            half_widths.append(None)
-        widths.append(f.size if f.width is None else f.width)
-    gain = DefectContact(half_widths, widths, OnClock(OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry),
-                                                      PROCESS_CLOCK, t0) if wander_std else None)
+    offset = DefectLatitude(len(defects), wandering, OnClock(OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry),
+                                                            PROCESS_CLOCK, t0) if wander_std else None)
     # a ball's spin slips too: its strikes, half a spin turn apart, jitter by the bearing's slip, cumulatively
     kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
     spin = OnClock(RandomWalk([cage_wander_step(machine.bearings[f.bearing].slip, 2, r * speed, h) if k == 2 else 0.0
@@ -352,7 +361,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
                               rng_slip.spawn(1)[0]), PROCESS_CLOCK, t0)  # its own stream: the cage's stays as it is
     faulty_b = [names.index(f.bearing) for f in defects]
     rel_rate = np.where(kinds == 2, d_rate, np.abs(d_rate - cage_rate[faulty_b])) if defects else np.zeros(0)
-    d_steep = _steep_points(d_table, [p.extent for p in profiles], rel_rate, step_angle, refine_depth)
+    d_steep = _steep_points(d_table, n_pts, [p.extent for p in profiles], rel_rate, step_angle, refine_depth)
 
     n_k = max((t.k.size for t in tables), default=1)
     k_table, e_table = np.zeros((len(tables), n_k)), np.zeros((len(tables), n_k))
@@ -367,6 +376,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
     fm = ForceModel(
         xi_s=mirror * op.xi_s, f_s=mirror * op.f_s, Kt=op.Kt * np.outer(mirror, mirror),
         hertz=np.array([hertz[n] for n in names]), clearance=np.array([b.radial_clearance for b in bearings]),
+        ellipse=np.ascontiguousarray(ellipse[:, :, 0]),
         cos_alpha=np.array([math.cos(b.contact_angle) for b in bearings]), n_j=n_j,
         ball_off=ball_off, ball_cos=np.cos(ball_off), ball_sin=np.sin(ball_off), ball_gap=ball_gap,
         surf_outer=surf_outer, surf_inner=surf_inner,
@@ -375,33 +385,29 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
         d_bearing=as_int(faulty_b), d_kind=kinds,
         d_first=as_int([f.row * machine.bearings[f.bearing].n_balls for f in defects]),
         d_count=as_int([machine.bearings[f.bearing].n_balls for f in defects]), d_ball=as_int([f.ball for f in defects]),
-        d_extent=np.array([p.extent for p in profiles], dtype=float), d_table=d_table, d_steep=d_steep,
+        d_extent=np.array([p.extent for p in profiles], dtype=float), d_width=widths.astype(float),
+        d_reach=reach.astype(float), d_table=d_table, d_points=n_pts, d_steep=d_steep,
         d_pos0=d_pos0, d_rate=d_rate,
         backlash=np.array([m.backlash for m in machine.meshes]), c_mesh=op.mesh_damping.copy(),
         k_table=k_table, e_table=e_table, k_healthy=k_healthy, e_healthy=e_healthy, mesh_faulty=mesh_faulty,
         mesh_period=as_int([t.k.size for t in tables]),
         mesh_phase0=rng_phase.uniform(0, 1, len(tables)) * np.array([t.k.size for t in tables]), mesh_rate=mesh_rate)
-    return fm, [wander, gain, spin]
+    return fm, [wander, offset, spin]
 
 
-class DefectContact:
-    """Per block, the share of each defect in contact: 1 for race defects; for a ball defect, at the
-    outer and the inner race, the share of its width inside the contact band while its latitude off
-    the rolling track wanders (:class:`~datagen.sim.excitation.OrnsteinUhlenbeck`, two channels per
-    ball defect: a separate draw per race, so strikes on the two races come and go independently)."""
+class DefectLatitude:
+    """Per block, each defect's centre off the contact track (m), at the outer and the inner race: 0
+    for race defects; for a ball defect (indices ``wandering``) its latitude wandering as the spin
+    axis does (:class:`~datagen.sim.excitation.OrnsteinUhlenbeck`, two channels per ball defect: a
+    separate draw per race, so strikes on the two races come and go independently)."""
 
-    def __init__(self, half_widths, widths, latitude):
-        self.half_widths, self.widths, self.latitude = half_widths, widths, latitude
+    def __init__(self, n_defects: int, wandering: list, latitude):
+        self.n, self.wandering, self.latitude = n_defects, wandering, latitude
 
     def block(self, t: np.ndarray) -> np.ndarray:
-        out = np.ones((len(t), len(self.widths), 2))
-        lat = self.latitude.block(t) if self.latitude is not None else None
-        c = 0
-        for d, (a, w) in enumerate(zip(self.half_widths, self.widths)):
-            if a is not None:
-                out[:, d, 0] = contact_share(lat[:, c], a, w)
-                out[:, d, 1] = contact_share(lat[:, c + 1], a, w)
-                c += 2
+        out = np.zeros((len(t), self.n, 2))
+        if self.wandering:
+            out[:, self.wandering] = self.latitude.block(t).reshape(len(t), len(self.wandering), 2)
         return out
 
 
@@ -409,12 +415,14 @@ def _max_speed(speed: SpeedProfile) -> float:
     return max(speed.speed_hz * (1 + speed.amplitude), speed.end_speed_hz or 0.0)
 
 
-def _steep_points(tables: np.ndarray, extents, rates, step_angle: float, depth_step: float) -> np.ndarray:
+def _steep_points(tables: np.ndarray, lengths, extents, rates, step_angle: float, depth_step: float) -> np.ndarray:
     """Table points where the depth a ball sees can change by more than ``depth_step`` in one step,
     widened by two steps of travel on both sides so that refinement starts before the edge.
-    ``rates``: angle of the ball relative to the defect per radian of input shaft rotation."""
+    ``lengths``: points in use per table row; ``rates``: angle of the ball relative to the defect per
+    radian of input shaft rotation."""
     steep = np.zeros(tables.shape, dtype=np.int8)
-    for d, (table, extent, rate) in enumerate(zip(tables, extents, rates)):
+    for d, (n, extent, rate) in enumerate(zip(lengths, extents, rates)):
+        table = tables[d, :n]
         per_step = rate * step_angle / (extent / (table.size - 1))  # table intervals crossed per step
         change = np.abs(np.diff(table)) * max(per_step, 1.0)
         hot = np.flatnonzero(change > depth_step)

@@ -191,53 +191,42 @@ def test_max_ball_drop_notes_values():
     assert brg.max_ball_drop(7.12e-3, 8e-3) == pytest.approx(3.56e-3)
 
 
-RADII = {"bearing_outer_race": brg.outer_race_radius(koyo_1205()), "bearing_inner_race": brg.inner_race_radius(koyo_1205()),
-         "bearing_ball": 3.56e-3}
-
-
 @pytest.mark.parametrize(
-    "kind, size, depth",
+    "kind, size, depth, radius",
     [
-        ("bearing_outer_race", 1e-3, 100e-6),  # deep: the ball pivots from edge to edge
-        ("bearing_inner_race", 2e-3, 100e-6),
-        ("bearing_inner_race", 2e-3, 20e-6),  # shallow: the ball reaches the floor
-        ("bearing_ball", 1e-3, 100e-6),
+        ("bearing_outer_race", 1e-3, 100e-6, brg.outer_race_radius(koyo_1205())),
+        ("bearing_inner_race", 2e-3, 100e-6, brg.inner_race_radius(koyo_1205())),
+        ("bearing_inner_race", 2e-3, 20e-6, brg.inner_race_radius(koyo_1205())),
+        ("bearing_ball", 1e-3, 100e-6, 3.56e-3),
     ],
 )
-def test_rectangular_pit_is_the_ball_path_over_its_edges(kind, size, depth):
-    """A rectangular pit (no ramps): the ball centre drops along circles about the pit's edges,
-    ``R_e - sqrt(R_e^2 - x^2)`` at distance x from the nearer edge, with the ball's curvature relative
-    to the race's (``1/R_e = 1/R -+ 1/r``), down to the floor; its deepest point is the exact
-    curved-race :func:`max_ball_drop` (within the second-order difference) or the depth."""
-    fault = BearingFault(type=kind, bearing="b", size=size, depth=depth, entry=0.0, exit=0.0)
-    profile = brg.defect_profile(fault, koyo_1205(), np.random.default_rng(0), n_points=2001)
-    radius = RADII[kind]
-    race = math.inf if kind == "bearing_ball" else radius
-    r_e = 1 / (1 / 3.56e-3 + (0 if kind == "bearing_ball" else 1 / radius if kind == "bearing_inner_race" else -1 / radius))
-    s = np.linspace(0, size, 2001)
-    x = np.minimum(s, size - s)
-    expected = np.minimum(depth, r_e - np.sqrt(r_e**2 - x**2))
-    expected[0] = expected[-1] = 0.0
+def test_localized_profile_depth_and_edges(kind, size, depth, radius):
+    fault = BearingFault(type=kind, bearing="b", size=size, depth=depth, entry=0.5, exit=0.05)
+    profile = brg.defect_profile(fault, koyo_1205(), np.random.default_rng(0))
+    race = math.inf if kind == "bearing_ball" else radius  # the ball path over the curved race
+    c = min(depth, brg.max_ball_drop(7.12e-3, size, race, convex=kind == "bearing_inner_race"))
+    n = profile.depth.size
+    step = profile.extent / (n - 1)
     assert profile.extent == pytest.approx(size / radius)
-    np.testing.assert_allclose(profile.depth, expected, rtol=0, atol=2e-3 * expected.max())
-    drop = min(depth, brg.max_ball_drop(7.12e-3, size, race, convex=kind == "bearing_inner_race"))
-    assert profile.depth.max() == pytest.approx(drop, rel=5e-3)
+    assert profile.depth.max() == pytest.approx(c)
+    assert profile.depth[0] == 0 and profile.depth[-1] == 0
+    diffs = np.diff(profile.depth)
+    # entry: half-cosine over entry * size, slope at most pi C / (2 s_e)
+    assert diffs.max() <= math.pi * c / (2 * 0.5 * (n - 1)) * 1.001
+    # exit: from the last full-depth point to the edge within exit * size (+ one grid step)
+    last_full = np.flatnonzero(profile.depth >= c * (1 - 1e-12)).max()
+    assert (n - 1 - last_full) * step <= 0.05 * profile.extent + step
+    assert -diffs.min() > 8 * diffs.max()
 
 
-def test_worn_leading_edge_lowers_the_drop_and_the_ball_leaves_gradually():
-    """Ramps in the floor (entry 0.5, exit 0.05) support the ball: never deeper than over the
-    rectangular pit; a ball leaves a floor of depth C over about sqrt(2 R_e C), not over the 5 % exit."""
-    deep = dict(type="bearing_inner_race", bearing="b", size=2e-3, depth=20e-6)
-    ramped = brg.defect_profile(BearingFault(**deep, entry=0.5, exit=0.05), koyo_1205(), np.random.default_rng(0))
-    square = brg.defect_profile(BearingFault(**deep, entry=0.0, exit=0.0), koyo_1205(), np.random.default_rng(0))
-    assert np.all(ramped.depth <= square.depth + 1e-15)
-    assert ramped.depth.max() == pytest.approx(20e-6, rel=1e-3)
-    n = ramped.depth.size
-    last_full = np.flatnonzero(ramped.depth >= 20e-6 * (1 - 1e-9)).max()
-    r_e = 1 / (1 / 3.56e-3 + 1 / RADII["bearing_inner_race"])
-    leave = (n - 1 - last_full) / (n - 1) * 2e-3
-    assert leave == pytest.approx(math.sqrt(2 * r_e * 20e-6), rel=0.1)
-    assert leave > 3 * 0.05 * 2e-3
+def test_rectangular_localized_profile():
+    fault = BearingFault(type="bearing_outer_race", bearing="b", size=1e-3, depth=20e-6, entry=0.0, exit=0.0)
+    profile = brg.defect_profile(fault, koyo_1205(), np.random.default_rng(0), n_points=64)
+    assert profile.depth[0] == 0 and profile.depth[-1] == 0
+    assert np.all(profile.depth[1:-1] == 20e-6)
+
+
+RADII = {"bearing_outer_race": brg.outer_race_radius(koyo_1205())}
 
 
 def test_contact_averaging_keeps_the_area_and_smooths_the_edges():

@@ -153,12 +153,12 @@ def _same_force_model(a, b):
 
 def test_reference_bearing_rig_outer_race():
     """Outer-race spall, 0.01 s after a 5.3 ms lead-in (two impacts): the kernel at the default
-    oversampling (h = 5.2 us) within 1e-2 relative rms of the reference (3.2e-4 measured; refined
-    near the spall's edges), and unrefined at h/2 and h/4 second order (1.6e-4, then 4.0e-5)."""
+    oversampling (h = 5.2 us) within 1e-2 relative rms of the reference (1.4e-4 measured; refined
+    near the spall's edges), and unrefined at h/2 and h/4 second order (3.3e-4, then 8.2e-5)."""
     recs = {}
     for ovs in (4, 8, 16):  # the default step with its refinement; unrefined at h/2 and h/4 for the order
         machine, _, recs[ovs] = run("bearing_rig", "bearing_outer_race", 0.01, seed=1, record_forces=True,
-                                    settle_s=0.0, oversampling=ovs, refine_depth=0.2e-6 if ovs == 4 else 1.0,
+                                    settle_s=0.0, oversampling=ovs, refine_depth=Settings().refine_depth if ovs == 4 else 1.0,
                                     overrides={**steady("bearing_rig"), "operating.radial_load_n": 1000})
     d4, d8, d16 = (recs[k].diagnostics for k in (4, 8, 16))
     assert _same_force_model(d4["force_model"], d8["force_model"])
@@ -263,8 +263,8 @@ def test_step_halving(name, fault):
     """Same scenario and seed at oversampling 4, 8, 16 (same output rate), without the refinement of
     steps over a defect's steep parts: the squared-envelope line at the fault frequency and its
     second harmonic converge (the 8 -> 16 change below half the 4 -> 8 one), the housing resonance
-    peak moves by < 0.1 %. At the default step with its refinement the lines are within 1 % of
-    those at 16 (bearing_rig: 0.5 %; 3.4 % with the refinement threshold at 0.5 um per step)."""
+    peak moves by < 0.1 %. At the default step with its refinement through a spall's abrupt exit
+    the lines are within 1 % of those at 16 (0.1 % and 0.2 % measured; ~3 % without it)."""
     duration = 1.0
     recs = {}
     for key, ovs, depth in (("default", 4, Settings().refine_depth), (4, 4, 1.0), (8, 8, 1.0), (16, 16, 1.0)):

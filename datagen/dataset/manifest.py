@@ -68,7 +68,9 @@ take fixed, choice or grid. Every value a distribution can produce is range-chec
 
 Fault fields. Bearing faults (``bearing_outer_race``, ``bearing_inner_race``, ``bearing_ball``):
 ``bearing``, ``row``, ``ball`` (ball faults), ``extent`` (``localized`` | ``extended``, race faults),
-``size_mm`` (localized: spall length along the surface), ``depth_mm``, ``angle_deg`` (race faults:
+``size_mm`` (localized: spall length along the surface), ``width_mm`` (localized: across it; the
+share of the contact it covers loses support; default: a race defect spans the contact, a ball
+defect is as wide as long), ``depth_mm``, ``angle_deg`` (race faults:
 centre from the centre of the load zone), ``entry``/``exit`` (ramp fractions), ``arc_deg`` and
 ``roughness_um`` (extended). Gear faults (``gear_crack``, ``gear_spall``, ``gear_chipped_tooth``,
 ``gear_missing_tooth``): ``gear``, ``tooth``, ``n_teeth``, ``severity`` (not for a missing tooth),
@@ -204,7 +206,7 @@ ACCEL = FieldType("float", "acceleration", 1.0, "m/s^2")
 BEARING_FIELDS = {
     "bearing": ("bearing", NAME), "row": ("row", INT), "ball": ("ball", INT), "size_mm": ("size", MM),
     "depth_mm": ("depth", MM), "angle_deg": ("angle", DEGREES), "entry": ("entry", FLOAT), "exit": ("exit", FLOAT),
-    "arc_deg": ("arc", DEGREES), "roughness_um": ("roughness", UM),
+    "arc_deg": ("arc", DEGREES), "roughness_um": ("roughness", UM), "width_mm": ("width", MM),
 }
 GEAR_FIELDS = {
     "gear": ("gear", NAME), "tooth": ("tooth", INT), "n_teeth": ("n_teeth", INT), "severity": ("severity", FLOAT),
@@ -218,10 +220,10 @@ FAULT_KEYS = ("type", "extent", *BEARING_FIELDS, *GEAR_FIELDS)
 def applicable_fields(fault_type: str, extent: str) -> tuple[str, ...]:
     """The manifest fields a fault of this type and extent takes."""
     if fault_type in ("bearing_outer_race", "bearing_inner_race"):
-        shape = ("size_mm",) if extent == "localized" else ("arc_deg", "roughness_um")
+        shape = ("size_mm", "width_mm") if extent == "localized" else ("arc_deg", "roughness_um")
         return ("bearing", "row", *shape, "depth_mm", "angle_deg", "entry", "exit")
     if fault_type == "bearing_ball":
-        return ("bearing", "row", "ball", "size_mm", "depth_mm", "entry", "exit")
+        return ("bearing", "row", "ball", "size_mm", "width_mm", "depth_mm", "entry", "exit")
     common = ("gear", "tooth", "n_teeth")
     return common + {"gear_crack": ("severity", "crack_depth_mm", "crack_angle_deg"),
                      "gear_spall": ("severity", "spall_length_mm", "spall_position", "spall_depth_um"),
@@ -1490,6 +1492,7 @@ class _Parser:
                                                          f"spall longer than the ball diameter)")
             rng("arc_deg", "deg", gt=0, lt=360)
             rng("roughness_um", "um", ge=0)
+            rng("width_mm", "mm", gt=0)
             rng("entry", ge=0, le=1, what="a fraction of the defect length")
             rng("exit", ge=0, le=1, what="a fraction of the defect length")
             if "entry" in fields and "exit" in fields:

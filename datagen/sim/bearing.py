@@ -305,10 +305,9 @@ def _ball_envelope(depth: np.ndarray, spacing: float, radius: float) -> np.ndarr
 
     ``c(s) = min_u [depth(u) + R - sqrt(R^2 - (u - s)^2)]`` over ``|u - s| <= R``, the surface
     being undamaged (depth 0) beyond the table: the ball rests on the highest points within its
-    reach and cannot follow pits narrower than its curvature allows. ``radius`` is the ball's over
-    a flat surface, ``1 / (1/R -+ 1/r)`` over a concave / convex race of radius ``r`` (the same
-    relative curvature as :func:`max_ball_drop`, to second order). Beyond the table's length the
-    undamaged surface is never closer than its ends, so the reach stops there.
+    reach and cannot follow pits narrower than its curvature allows (flat race approximation, the
+    same as :func:`max_ball_drop`). Beyond the table's length the undamaged surface is never closer
+    than its ends, so the reach stops there.
     """
     n = depth.size
     reach = min(int(radius // spacing), n)
@@ -352,12 +351,6 @@ def contact_share(offset: float, width: float, half_width: float) -> float:
     hi = min(max((offset + 0.5 * width) / half_width, -1.0), 1.0)
     lo = min(max((offset - 0.5 * width) / half_width, -1.0), 1.0)
     return 0.25 * (3.0 * (hi - lo) - (hi**3 - lo**3))
-
-
-def _relative_radius(ball_radius: float, race_radius: float, convex: bool) -> float:
-    """Radius of a ball over a flat surface with the ball's curvature relative to a race of
-    ``race_radius`` (concave outer race, or ``convex`` inner race; ``inf``: flat)."""
-    return 1.0 / (1.0 / ball_radius + (1.0 if convex else -1.0) / race_radius)
 
 
 def _gaussian_roughness(
@@ -438,16 +431,18 @@ def defect_profile(
 
     Notes
     -----
-    *Localized* (spall of length ``L = size`` along the surface, angular extent ``L / r``): the pit's
-    floor is ``depth w(s)`` along ``s`` in [0, L], ``w`` rising as a half-cosine ``(1 - cos(pi s / s_e)) / 2``
-    over ``s_e = entry L`` (a leading edge worn smooth), flat, and falling as a half-cosine over
-    ``s_x = exit L`` (a sharp trailing edge) ([Sawalhi] 2011); ``entry = 0`` or ``exit = 0`` gives a
-    rectangular edge (one grid step). The table is the drop of the ball centre over that floor
-    (:func:`_ball_envelope`) with the ball's curvature relative to the race's (flat for a ball
-    defect): a short spall lets the ball pivot over its leading edge onto its trailing one, never
-    deeper than :func:`max_ball_drop`, and a ball leaves a pit of depth ``C`` over about
-    ``sqrt(2 R C)``, not abruptly. With ``contact_half_length`` b > 0 it is then averaged over the
-    contact's length (:func:`_contact_average`) and ``extent`` covers ``L + 2b``.
+    *Localized* (spall of length ``L = size`` along the surface, angular extent ``L / r``): the
+    effective depth is ``C = min(depth, max_ball_drop(d, L, r))`` over the curved race (a flat one
+    under a ball defect); along ``s`` in [0, L] the profile
+    is ``C w(s)`` with ``w`` rising as a half-cosine ``(1 - cos(pi s / s_e)) / 2`` over
+    ``s_e = entry L`` (the ball de-stresses gradually as it rolls over the leading edge), flat, and
+    falling as a half-cosine over ``s_x = exit L`` (the abrupt re-stress on the trailing edge that
+    excites the resonances) ([Sawalhi] 2011). ``entry = 0`` or ``exit = 0`` gives a rectangular
+    edge (one grid step).
+
+    With ``contact_half_length`` b > 0 either table is then averaged over the contact's length
+    (:func:`_contact_average`): a contact, not a point, meets the edges, so none is re-stressed
+    faster than the contact takes to cross it, ``2b`` of travel; ``extent`` then covers ``L + 2b``.
 
     *Extended* (outer or inner race): a rough surface over ``arc`` rad, length ``L = arc r``,
     ``depth(s) = w(s) max(depth + roughness g(s), 0)`` with ``g`` from
@@ -488,8 +483,10 @@ def defect_profile(
             raise ValueError(f"size: {fault.size} m exceeds a quarter of the race circumference")
         length = fault.size
         s = np.linspace(0.0, length, n_points)
-        floor = fault.depth * _ramp(s, length, fault.entry * length, fault.exit * length)
-        return _rolling_drop(floor, length, radius, fault.type, d, contact_half_length)
+        race = math.inf if fault.type == "bearing_ball" else radius
+        drop = max_ball_drop(d, length, race, convex=fault.type == "bearing_inner_race")
+        depth = min(fault.depth, drop) * _ramp(s, length, fault.entry * length, fault.exit * length)
+        return _over_contact(depth, length, radius, contact_half_length)
 
     if fault.type == "bearing_ball":
         raise ValueError("extent: an extended fault must be on the outer or inner race")
@@ -507,19 +504,14 @@ def defect_profile(
     s = np.linspace(0.0, length, n_points)
     surface = fault.depth + fault.roughness * _gaussian_roughness(rng, n_points, spacing, correlation_length)
     raw = _ramp(s, length, fault.entry * length, fault.exit * length) * np.maximum(surface, 0.0)
-    return _rolling_drop(raw, length, radius, fault.type, d, contact_half_length)
+    return _over_contact(_ball_envelope(raw, spacing, 0.5 * d), length, radius, contact_half_length)
 
 
-def _rolling_drop(floor: np.ndarray, length: float, radius: float, kind: str, ball_diameter: float,
-                  contact_half_length: float) -> DefectProfile:
-    """The defect table of a pit ``floor`` over ``length`` on a surface of ``radius``: the drop of the
-    ball centre (:func:`_ball_envelope`, relative curvature of ball and race) averaged over the
+def _over_contact(depth: np.ndarray, length: float, radius: float, contact_half_length: float) -> DefectProfile:
+    """The defect table of ``depth`` over ``length`` on a surface of ``radius``, averaged over the
     contact's length (:func:`_contact_average`)."""
-    spacing = length / (floor.size - 1)
-    race = math.inf if kind == "bearing_ball" else radius
-    ball = _relative_radius(0.5 * ball_diameter, race, convex=kind == "bearing_inner_race")
-    depth, pad = _contact_average(_ball_envelope(floor, spacing, ball), spacing, contact_half_length)
-    return DefectProfile(extent=(length + 2 * pad * spacing) / radius, depth=depth)
+    averaged, pad = _contact_average(depth, length / (depth.size - 1), contact_half_length)
+    return DefectProfile(extent=(length + 2 * pad * length / (depth.size - 1)) / radius, depth=averaged)
 
 
 # --------------------------------------------------------------------------------------------

@@ -50,8 +50,10 @@ class BearingFault:
     ``entry`` and ``exit`` are fractions of the length over which the depth ramps in (gradual) and out
     (abrupt). ``roughness`` is the rms depth variation of an extended fault. A ball defect meets a
     race only while the wandering spin axis brings it into the contact: its latitude off the rolling
-    track is a random process of standard deviation ``axis_wander``, and the share of the defect
-    (``width`` across) inside the contact scales its depth.
+    track is a random process of standard deviation ``axis_wander``. Across the rolling direction a
+    defect covers ``width`` of the contact ellipse: that share of the contact's load (the Hertz
+    pressure integrated over the strip, :func:`~datagen.sim.bearing.contact_share`) loses its
+    depth, the rest keeps its approach.
     """
 
     type: str
@@ -66,7 +68,7 @@ class BearingFault:
     arc: float = 0.0
     roughness: float = 3e-6
     ball: int = 0
-    width: float | None = None  # m across the rolling direction of a ball defect (its share of the contact); None: the size
+    width: float | None = None  # m across the rolling direction; None: a race defect spans the contact, a ball defect's is its size
     axis_wander: float = 0.3  # rad, std of a ball defect's latitude from the rolling track (spin-axis wander)
 
 

@@ -53,7 +53,7 @@ class Settings:
     steps_per_period: float = 10.0  # internal steps per period of the linearised model's highest mode
     max_internal_hz: float = 5e6  # a model needing a faster step is refused (SimulationError)
     refine_substeps: int = 4  # sub-steps of a step through the steep part of a defect
-    refine_depth: float = 0.2e-6  # m: depth change per step above which a defect is steep (0.5 um: 3 % error on a spall's envelope lines at 4x)
+    refine_depth: float = 0.5e-6  # m: depth change per step above which a defect is steep
     settle_s: float = 0.05  # simulated before t = 0 and discarded (start-up transient)
     antialias_attenuation_db: float = 90.0
     passband: float = 0.4  # fraction of fs_out kept flat by the anti-alias filter

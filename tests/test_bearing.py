@@ -226,6 +226,60 @@ def test_rectangular_localized_profile():
     assert np.all(profile.depth[1:-1] == 20e-6)
 
 
+RADII = {"bearing_outer_race": brg.outer_race_radius(koyo_1205())}
+
+
+def test_contact_averaging_keeps_the_area_and_smooths_the_edges():
+    """Averaged over a contact of half-length b: the table grows by b on both sides, the area under
+    it (depth x length) stays, its edges and the cusp where the ball meets the trailing edge soften."""
+    fault = BearingFault(type="bearing_outer_race", bearing="b", size=0.5e-3, depth=100e-6, entry=0.0, exit=0.0)
+    point = brg.defect_profile(fault, koyo_1205(), np.random.default_rng(0))
+    contact = brg.defect_profile(fault, koyo_1205(), np.random.default_rng(0), contact_half_length=0.1e-3)
+    r = RADII["bearing_outer_race"]
+    assert contact.extent * r == pytest.approx(0.5e-3 + 2 * 0.1e-3, rel=0.01)
+    area = lambda p: np.trapezoid(p.depth, dx=p.extent * r / (p.depth.size - 1))  # noqa: E731
+    assert area(contact) == pytest.approx(area(point), rel=1e-3)
+    def steepest(p, order):
+        return np.abs(np.diff(p.depth, order)).max() / (p.extent * r / (p.depth.size - 1)) ** order
+
+    assert steepest(contact, 1) < 0.7 * steepest(point, 1)
+    assert steepest(contact, 2) < 0.1 * steepest(point, 2)
+    assert contact.depth[0] == 0 and contact.depth[-1] == 0
+
+
+def test_contact_share_is_the_integrated_hertz_pressure():
+    """The share of a Hertz contact's load over a strip across, against the pressure
+    ``sqrt(1 - x^2/a^2 - y^2/b^2)`` integrated numerically over the ellipse."""
+    a, b = 0.5e-3, 0.06e-3
+    x, y = np.meshgrid(np.linspace(-a, a, 801), np.linspace(-b, b, 201))
+    p = np.sqrt(np.clip(1 - (x / a) ** 2 - (y / b) ** 2, 0, None))
+    for offset, width in [(0.0, 0.2e-3), (0.3e-3, 0.4e-3), (-0.45e-3, 0.2e-3), (0.0, 2e-3), (0.7e-3, 0.2e-3)]:
+        inside = np.abs(x - offset) <= width / 2
+        assert brg.contact_share(offset, width, a) == pytest.approx(p[inside].sum() / p.sum(), abs=5e-3)
+
+
+def test_contact_ellipse_against_hertz_semi_axes():
+    """a^2 / delta and b^2 / delta of each contact against [Hamrock]'s semi-axes at a load Q, the
+    approach shared between the two contacts by their compliances."""
+    from scipy.special import ellipe, ellipk
+    bearing = koyo_1205(self_aligning=False, inner_groove_conformity=0.52, outer_groove_conformity=0.52)
+    e_red = bearing.material.young / (1 - bearing.material.poisson**2)
+    d, gamma, q = bearing.ball_diameter, bearing.ball_diameter / bearing.pitch_diameter, 100.0
+    approach, axes = 0.0, []
+    for f, along in ((0.52, -2 * gamma / (1 + gamma)), (0.52, 2 * gamma / (1 - gamma))):  # outer, inner
+        sum_rho = (4 - 1 / f + along) / d
+        diff = abs(1 / f + along) / (4 - 1 / f + along)
+        m = brg._ellipticity_parameter(diff)
+        kappa = 1 / math.sqrt(1 - m)
+        R = 1 / sum_rho
+        a = (6 * kappa**2 * ellipe(m) * q * R / (math.pi * e_red)) ** (1 / 3)
+        approach += ellipk(m) * (9 / (2 * ellipe(m) * R) * (q / (math.pi * kappa * e_red)) ** 2) ** (1 / 3)
+        axes.append((a, a / kappa))
+    got = brg.contact_ellipse(bearing)
+    np.testing.assert_allclose(np.sqrt(got * approach), np.array(axes), rtol=1e-9)
+    assert approach == pytest.approx((q / brg.hertz_constant(bearing)) ** (2 / 3), rel=1e-9)
+
+
 def extended_fault(**changes) -> BearingFault:
     values = dict(type="bearing_inner_race", bearing="b", extent="extended", arc=math.pi / 4, depth=20e-6,
                   roughness=3e-6, entry=0.1, exit=0.05)

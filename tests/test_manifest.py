@@ -347,3 +347,16 @@ def test_absolute_background_and_min_visibility_are_resolved():
     assert manifest_from_dict(resolved["source_manifest"]).hash == m.hash
     del d["min_fault_visibility"]
     assert manifest_from_dict(d).hash != m.hash  # the threshold changes what is written
+
+
+def test_defect_width_reaches_the_fault_and_is_checked():
+    """``width_mm`` across the rolling direction: optional (no value, the physics' default), in mm,
+    range-checked at both ends of its distribution, and the sampled fault carries it in m."""
+    d = copy.deepcopy(BASE)
+    d["classes"][1]["width_mm"] = {"uniform": [0.1, 0.3]}
+    m = manifest_from_dict(d)
+    widths = [s.scenario.faults[0].width for s in plan(m) if s.label_name == "outer"]
+    assert widths and all(0.1e-3 <= w <= 0.3e-3 for w in widths) and len(set(widths)) > 1
+    assert all(s.scenario.faults[0].width is None for s in plan(manifest_from_dict(BASE)) if s.label_name == "outer")
+    assert problems(setter("classes/1/width_mm", {"uniform": [-0.1, 0.3]})) == [
+        "classes[1].width_mm: must be > 0 mm; uniform [-0.1, 0.3] reaches -0.1 mm"]

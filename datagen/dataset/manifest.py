@@ -1411,7 +1411,7 @@ class _Parser:
         if base is None:
             return None
         for k in allowed:  # defaults for the fields not given, so that every value is resolved
-            if k not in fields and k not in ("crack_depth_mm", "crack_angle_deg"):
+            if k not in fields and k not in ("crack_depth_mm", "crack_angle_deg", "width_mm"):  # optional: None by default
                 attr, ft = FaultSpec.attribute(k)
                 v = getattr(base, attr)
                 fields[k] = Fixed(v if ft.kind != "float" else float(f"{v / ft.factor:.12g}"))

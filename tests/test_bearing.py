@@ -296,7 +296,7 @@ def test_extended_profile_caps_narrow_pits():
         (dict(type="bearing_ball", extent="extended", arc=1.0), "extent"),
         (dict(extent="extended", arc=0.0), "arc"),
         (dict(extent="extended", arc=2 * math.pi), "arc"),
-        (dict(extent="extended", arc=6.0), "n_points"),
+        (dict(extent="extended", arc=6.0), "arc"),  # longer than the 512-point table resolves
         (dict(type="gear_crack"), "type"),
     ],
 )

@@ -6,7 +6,7 @@ import pytest
 import datagen
 from datagen.cli import main
 from datagen.io import read_recording
-from datagen.machines.load import machine_to_dict
+from datagen.machines.schema import machine_to_dict
 from datagen.sim import simulate as sim
 from datagen.sim.recording import Recording
 from cli_runner import run

@@ -1,6 +1,7 @@
 """Checks of datagen.sim.gear_mesh against closed forms, published numbers and fault kinematics."""
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -412,3 +413,44 @@ def test_invalid_geometry_names_the_field():
         mesh_stiffness(UNSW, spur(32, bore=0.1))
     with pytest.raises(ValueError, match="roll"):
         tooth_compliance(UNSW, 0.03)
+
+
+@pytest.mark.parametrize("n_teeth, valid", [(31, True), (32, False)])
+def test_the_simulator_and_the_mesh_agree_on_the_faulty_teeth(n_teeth, valid):
+    """check_scenario refused a fault on every tooth of a gear (n_teeth = z) that mesh_stiffness took;
+    both apply gear_mesh.fault_problems now."""
+    from datagen.machines.load import load_machine
+    from datagen.sim.simulate import check_scenario, default_scenario
+
+    machine = load_machine("unsw_spur_gearbox")
+    scenario = default_scenario(machine, "gear_crack")
+    fault = dataclasses.replace(scenario.faults[0], n_teeth=n_teeth)
+    gear = machine.gears[fault.gear]
+    outcomes = []
+    for attempt in (lambda: check_scenario(machine, dataclasses.replace(scenario, faults=(fault,))),
+                    lambda: mesh_stiffness(gear, gear, (fault,), samples_per_mesh=8, rng=np.random.default_rng(0))):
+        try:
+            attempt()
+            outcomes.append(True)
+        except ValueError as e:
+            assert "n_teeth: 32 outside 1..31" in str(e)
+            outcomes.append(False)
+    assert outcomes == [valid, valid]
+
+
+@pytest.mark.parametrize("changes, problem", [
+    (dict(n_teeth=5), "gear.n_teeth: must be >= 6, got 5"),
+    (dict(pressure_angle=math.radians(50)), "gear.pressure_angle: must be in (0, 45) deg"),
+    (dict(bore_diameter=0.0), "gear.bore_diameter: must be > 0"),
+    (dict(addendum_coeff=1.25), "gear.dedendum_coeff: must exceed addendum_coeff"),
+])
+def test_the_mesh_and_the_machine_loader_apply_the_same_gear_limits(changes, problem):
+    """mesh_stiffness took 3 teeth and pressure angles up to 90 deg where presets needed 6 and 45 deg;
+    presets took a zero bore and an addendum as deep as the dedendum, which the mesh refused."""
+    from datagen.machines.load import MachineError, load_machine
+
+    with pytest.raises(ValueError, match=re.escape(problem)):
+        tooth_geometry(dataclasses.replace(UNSW, **changes))
+    overrides = {f"gears.pinion.{k}": v for k, v in changes.items()}
+    with pytest.raises(MachineError, match=re.escape(problem.replace("gear.", "gears.pinion.", 1))):
+        load_machine("unsw_spur_gearbox", overrides)

@@ -16,9 +16,9 @@ from datagen.machines.load import (
     list_presets,
     load_machine,
     machine_from_dict,
-    machine_to_dict,
-    parse_quantity,
 )
+from datagen.machines.schema import machine_to_dict
+from datagen.units import parse_quantity
 
 
 def write_variant(tmp_path, edit, preset="unsw_spur_gearbox"):

@@ -126,15 +126,18 @@ ERRORS = [
     (setter("classes/1/row", 2), "classes[1].row", "2 rows"),
     (setter("classes/2/gear", "sun"), "classes[2].gear", "not a gear"),
     (setter("classes/2/tooth", 32), "classes[2].tooth", "32 teeth"),
-    (setter("classes/2/n_teeth", 0), "classes[2].n_teeth", "must be >= 1"),
-    (setter("classes/2/severity", {"uniform": [0.5, 1.2]}), "classes[2].severity", "reaches 1.2"),
+    (setter("classes/2/n_teeth", 0), "classes[2].n_teeth", "0 outside 1..31"),
+    (setter("classes/2/severity", {"uniform": [0.5, 1.2]}), "classes[2].severity",
+     "1.2 outside [0, 1] (at the high end of uniform [0.5, 1.2])"),
     (setter("classes/2", {"name": "c", "type": "gear_crack", "crack_depth_mm": 6.0}), "classes[2].crack_depth_mm",
      "reaches the tooth centre line"),
     (setter("classes/2", {"name": "m", "type": "gear_missing_tooth", "severity": 1}), "classes[2].severity",
      "a missing tooth has severity 1"),
     (setter("classes/1", {"name": "b", "type": "bearing_ball", "ball": 12}), "classes[1].ball", "12 balls per row"),
     (setter("classes/1", {"name": "e", "type": "bearing_outer_race", "extent": "extended", "arc_deg": 400}),
-     "classes[1].arc_deg", "must be < 360"),
+     "classes[1].arc_deg", "must be in (0, 360) deg"),
+    (setter("classes/1", {"name": "e", "type": "bearing_outer_race", "extent": "extended", "arc_deg": {"uniform": [
+        45, 180]}}), "classes[1].arc_deg", "needs a table of"),  # the simulator's roughness table, at the high end
     (setter("classes/1", {"name": "e", "type": "bearing_ball", "extent": "extended"}), "classes[1].extent",
      "outer or inner race"),
     (setter("classes/1/faults", [{"type": "bearing_inner_race", "size_mm": 50}]), "classes[1].faults[0].size_mm",
@@ -245,6 +248,33 @@ def test_every_problem_is_reported_at_once():
                  "operating_conditions.speed_hz", "noise.gain.uniform", "randomize.bearings.*.nope",
                  "splits.fractions"):
         assert any(p.startswith(path + ": ") for p in found), (path, found)
+
+
+def test_validate_checks_both_ends_of_a_fault_distribution(tmp_path, monkeypatch, capsys):
+    """n_teeth: {grid: [1, 32]} on a 32-tooth gear: its first sample (one tooth) simulates, its last
+    (every tooth) does not. validate passed it (it checked the first sample only, and allowed n_teeth up
+    to z) and the build failed; now validate refuses the grid's high end, and [1, 31] passes both."""
+    from datagen.sim.simulate import check_scenario
+
+    monkeypatch.chdir(tmp_path)
+    d = copy.deepcopy(BASE)
+    d["classes"][2]["n_teeth"] = {"grid": [1, 32]}
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(d))
+    code, _, err = run(capsys, "validate", "m.yaml")
+    assert code == 2 and "classes[2].n_teeth: 32 outside 1..31 (a 32-tooth gear keeps a healthy tooth) " \
+                         "(at the high end of grid" in err
+    d["classes"][2]["n_teeth"] = {"grid": [1, 31]}
+    m = manifest_from_dict(d)
+    specs = [s for s in plan(m) if s.label_name == "crack"]
+    assert {s.scenario.faults[0].n_teeth for s in specs} == {1, 31}
+    for s in specs:
+        check_scenario(m.nominal_machine, s.scenario)
+
+
+def test_fault_rules_hold_on_every_gear_a_class_may_pick():
+    found = problems(setter("classes/2", {"name": "c", "type": "gear_crack", "gear": {"choice": ["pinion", "wheel"]},
+                                          "tooth": 32}))
+    assert any(p.startswith("classes[2].tooth: 32 is not a tooth") and "on gear" in p for p in found), found
 
 
 def test_fault_checks_go_on_when_the_machine_rejects_the_output_rate():

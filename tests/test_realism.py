@@ -23,7 +23,8 @@ from datagen.diagnostics.realism import (
     spectral_flatness,
 )
 from datagen.diagnostics import envelope_spectrum
-from datagen.machines.load import load_machine, machine_to_dict
+from datagen.machines.load import load_machine
+from datagen.machines.schema import machine_to_dict
 
 FS = 48000.0
 N = 24000  # 0.5 s

@@ -139,9 +139,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..machines.load import MachineError, SI_UNITS, describe_machine, load_machine, machine_to_dict, parse_quantity
+from ..machines.load import MachineError, describe_machine, load_machine
+from ..machines.schema import machine_to_dict
 from ..sim import bearing as brg
+from ..sim.gear_mesh import fault_problems as gear_fault_problems
 from ..sim.scenario import BEARING_FAULTS, EXTENTS, FAULT_TYPES, BearingFault, GearFault
+from ..units import dimension_of, parse_quantity
 from .sampling import Choice, Distribution, Fixed, Grid, LogUniform, Scaled, TruncatedNormal, Uniform
 
 SCHEMA_VERSION = 1
@@ -179,7 +182,7 @@ class ManifestError(ValueError):
 @dataclass(frozen=True)
 class FieldType:
     """How a manifest value is read: ``kind`` float | int | name; ``dimension`` of unit strings
-    (a key of machines.load.UNITS_BY_DIMENSION); ``factor`` from the manifest unit to SI."""
+    (a key of datagen.units.UNITS_BY_DIMENSION); ``factor`` from the manifest unit to SI."""
 
     kind: str = "float"
     dimension: str | None = "dimensionless"
@@ -213,6 +216,7 @@ GEAR_FIELDS = {
     "spall_depth_um": ("spall_depth", UM),
 }
 FAULT_KEYS = ("type", "extent", *BEARING_FIELDS, *GEAR_FIELDS)
+_FIELD_OF = {attr: name for name, (attr, _) in {**BEARING_FIELDS, **GEAR_FIELDS}.items()}  # attribute -> field
 
 
 def applicable_fields(fault_type: str, extent: str) -> tuple[str, ...]:
@@ -251,6 +255,15 @@ class FaultSpec:
     @staticmethod
     def attribute(name: str) -> tuple[str, FieldType]:
         return BEARING_FIELDS.get(name) or GEAR_FIELDS[name]
+
+    def build(self, values: dict) -> BearingFault | GearFault:
+        """The fault (SI) of manifest field values (field name -> value in manifest units) over the base."""
+        changes = {}
+        for name, v in values.items():
+            attr, ftype = self.attribute(name)
+            changes[attr] = (float(f"{v * ftype.factor:.15g}") if ftype.kind == "float"
+                             else int(v) if ftype.kind == "int" else v)
+        return dataclasses.replace(self.base, **changes)
 
     def to_dict(self) -> dict:
         out = {"type": self.type, "component": self.component}
@@ -1415,9 +1428,8 @@ class _Parser:
                 fields[k] = Fixed(v if ft.kind != "float" else float(f"{v / ft.factor:.12g}"))
         if "crack_depth_mm" in fields and "crack_angle_deg" not in fields:
             fields["crack_angle_deg"] = Fixed(float(f"{base.crack_angle / DEG:.12g}"))
-        fields = {k: fields[k] for k in allowed if k in fields}
-        good = self.check_fault(ftype, extent, fields, path)
-        return FaultSpec(ftype, extent, fields, base) if good and ok else None
+        spec = FaultSpec(ftype, extent, {k: fields[k] for k in allowed if k in fields}, base)
+        return spec if self.check_fault(spec, path) and ok else None
 
     def default_fault(self, ftype, extent, path, sensors, fields):
         from ..sim.simulate import default_scenario
@@ -1449,75 +1461,30 @@ class _Parser:
             self.problem(f"{path}.type", str(e))
             return None
 
-    def check_fault(self, ftype, extent, fields: dict, path: str) -> bool:
+    def check_fault(self, spec: FaultSpec, path: str) -> bool:
+        """The physics' rules of a fault (:func:`datagen.sim.bearing.fault_problems`,
+        :func:`datagen.sim.gear_mesh.fault_problems`) on the class's fault with every field at the
+        low, then at the high end of its distribution, on each bearing or gear it may be on (each
+        rule bounds a field from one side, so the ends are the extremes)."""
         n0 = len(self.problems)
-        m = self.machine
-        rng = lambda k, *a, **kw: self.check_range(f"{path}.{k}", fields.get(k), *a, **kw)  # noqa: E731
-        if ftype in BEARING_FAULTS:
-            for bname in fields["bearing"].outcomes():
-                b = m.bearings[bname]
-                label = "" if len(fields["bearing"].outcomes()) == 1 else f" on {bname}"
-                rng("row", ge=0, le=b.n_rows - 1, what=f"{bname} has {b.n_rows} row{'s' * (b.n_rows > 1)}")
-                if "ball" in fields:
-                    rng("ball", ge=0, le=b.n_balls - 1, what=f"{bname} has {b.n_balls} balls per row")
-                d = b.ball_diameter
-                if ftype == "bearing_outer_race":
-                    radius, surface = brg.outer_race_radius(b), "outer race"
-                elif ftype == "bearing_inner_race":
-                    radius, surface = brg.inner_race_radius(b), "inner race"
-                else:
-                    radius, surface = 0.5 * d, "ball"
-                if "size_mm" in fields and rng("size_mm", "mm", gt=0):
-                    hi = fields["size_mm"].support()[1]
-                    if ftype == "bearing_ball":
-                        limit, what = math.pi * radius, "half the ball circumference"
-                    else:
-                        limit, what = 0.5 * math.pi * radius, f"a quarter of the {surface} circumference"
-                    spacing = 2 * math.pi * radius / b.n_balls
-                    if hi * 1e-3 > limit:
-                        self.problem(f"{path}.size_mm", f"{hi:g} mm is longer than {what} of {bname} "
-                                                        f"({limit * 1e3:.3g} mm), the longest localized defect{label}")
-                    elif ftype != "bearing_ball" and hi * 1e-3 >= spacing:
-                        self.problem(f"{path}.size_mm", f"{hi:g} mm is longer than the ball spacing on the {surface} "
-                                                        f"of {bname} ({spacing * 1e3:.3g} mm): more than one ball "
-                                                        f"would be in the spall; use extent: extended with arc_deg")
-                if "depth_mm" in fields:
-                    rng("depth_mm", "mm", ge=0)
-                    hi = fields["depth_mm"].support()[1]
-                    if hi * 1e-3 > 0.5 * d:
-                        self.problem(f"{path}.depth_mm", f"{hi:g} mm is deeper than the ball can enter "
-                                                         f"(at most its radius, {0.5 * d * 1e3:.3g} mm, into a "
-                                                         f"spall longer than the ball diameter)")
-            rng("arc_deg", "deg", gt=0, lt=360)
-            rng("roughness_um", "um", ge=0)
-            rng("entry", ge=0, le=1, what="a fraction of the defect length")
-            rng("exit", ge=0, le=1, what="a fraction of the defect length")
-            if "entry" in fields and "exit" in fields:
-                top = fields["entry"].support()[1] + fields["exit"].support()[1]
-                if top > 1 + 1e-12:
-                    self.problem(f"{path}.exit", f"entry + exit must not exceed 1 (they reach {top:g})")
-        else:
-            for gname in fields["gear"].outcomes():
-                z = m.gears[gname].n_teeth
-                rng("tooth", ge=0, le=z - 1, what=f"{gname} has {z} teeth")
-                rng("n_teeth", ge=1, le=z, what=f"{gname} has {z} teeth")
-                if "crack_depth_mm" in fields and rng("crack_depth_mm", "mm", gt=0) and rng(
-                        "crack_angle_deg", "deg", gt=0, le=90):
-                    from ..sim.gear_mesh import tooth_geometry
-
-                    half = tooth_geometry(m.gears[gname]).root_half_thickness
-                    depth = fields["crack_depth_mm"].support()[1]
-                    angle = fields["crack_angle_deg"].support()[1] * DEG
-                    limit = half / math.sin(angle)
-                    if depth * 1e-3 >= limit:
-                        self.problem(f"{path}.crack_depth_mm",
-                                     f"{depth:g} mm reaches the tooth centre line of {gname} at crack_angle_deg "
-                                     f"{angle / DEG:g} (limit {limit * 1e3:.3g} mm); deeper cracks are beyond "
-                                     "the model")
-            rng("severity", ge=0, le=1, what="the fraction of stiffness, width or height lost")
-            rng("spall_length_mm", "mm", gt=0)
-            rng("spall_position", ge=0, le=1, what="a fraction of the active profile")
-            rng("spall_depth_um", "um", ge=0)
+        part = spec.component
+        names = spec.fields[part].outcomes()
+        rule, parts = ((brg.fault_problems, self.machine.bearings) if part == "bearing" else
+                       (gear_fault_problems, self.machine.gears))
+        reported = set()
+        for name in names:
+            on = f" on {part} {name}" if len(names) > 1 else ""
+            for end, pick in (("low", 0), ("high", 1)):
+                values = {k: name if k == part else d.support()[pick] for k, d in spec.fields.items()}
+                for line in rule(spec.build(values), parts[name]):
+                    attr, _, reason = line.partition(": ")
+                    field = _FIELD_OF.get(attr, attr)
+                    dist = spec.fields.get(field)
+                    ranged = dist is not None and dist.outcomes() != (dist.support()[0],)
+                    problem = (f"{path}.{field}", reason + (f" (at the {end} end of {dist}{on})" if ranged else on))
+                    if problem not in reported:
+                        reported.add(problem)
+                        self.problem(*problem)
         return len(self.problems) == n0
 
     # randomize --------------------------------------------------------------------------------
@@ -1569,7 +1536,7 @@ class _Parser:
 
     def random_parameter(self, spec, here: str, path: str) -> Distribution | None:
         value, unit = self.leaves[path]
-        dim = _dimension(unit)
+        dim = dimension_of(unit)
         is_int = isinstance(value, int) and not isinstance(value, bool)
         ftype = FieldType("int" if is_int else "float", dim, 1.0, unit if unit != "-" else "")
         if isinstance(spec, dict) and ("relative" in spec or "scale" in spec):
@@ -1791,13 +1758,6 @@ def _match(pattern: str, path: str) -> bool:
 def _close_paths(pattern: str, paths) -> str:
     close = difflib.get_close_matches(pattern, paths, n=3, cutoff=0.6)
     return f"; closest: {', '.join(close)}" if close else " (datagen machines show NAME lists every path)"
-
-
-def _dimension(si_unit: str) -> str | None:
-    for dim, unit in SI_UNITS.items():
-        if unit == si_unit:
-            return dim
-    return None
 
 
 def _machine_lines(e: MachineError) -> list[str]:

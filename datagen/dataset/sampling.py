@@ -445,15 +445,8 @@ def _spec(manifest, i: int, cls, values: dict, split: str) -> SampleSpec:
                          values.get("speed_amplitude", 0.0), values.get("speed_frequency_hz", 0.0))
     load = LoadProfile(values["load_nm"], manifest.conditions.load_kind, values.get("load_amplitude", 0.0),
                        values.get("load_frequency_hz", 0.0))
-    faults = []
-    for j, fault in enumerate(cls.faults):
-        changes = {}
-        for name in fault.fields:
-            attr, ftype = fault.attribute(name)
-            v = values[f"faults[{j}].{name}"]
-            changes[attr] = (float(f"{v * ftype.factor:.15g}") if ftype.kind == "float"
-                             else int(v) if ftype.kind == "int" else v)
-        faults.append(dataclasses.replace(fault.base, **changes))
+    faults = [fault.build({name: values[f"faults[{j}].{name}"] for name in fault.fields})
+              for j, fault in enumerate(cls.faults)]
     noise = NoiseSpec(values.get("gain", 1.0), values.get("coloured_level", 0.0),
                       values.get("coloured_exponent", 1.0), values["tones"], values["line"], values["shaft_orders"])
     overrides = dict(manifest.sample_overrides)

@@ -12,248 +12,27 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import re
 import types
 import typing
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import NamedTuple
 
 import yaml
 
-from .schema import (
-    Background,
-    Bearing,
-    CasingBore,
-    CasingMode,
-    CasingPads,
-    CasingSensor,
-    FECasing,
-    FEShafts,
-    Gear,
-    GearMesh,
-    Machine,
-    Material,
-    Motor,
-    Operating,
-    Pedestal,
-    Rotor,
-    Sensor,
-    Shaft,
-    Surface,
-    Torsion,
-    TorsionalLink,
-    TransferPath,
-)
+from ..units import SI_UNITS, ValueProblem, as_number, parse_quantity, to_si, unit_factor
+from .rules import SPEC, gear_problems, rule_problem
+from .schema import Machine, Material
 
 PRESET_DIR = Path(__file__).parent
-STANDARD_GRAVITY = 9.80665  # m/s^2, for mV/g
-
-# Multiplicative factors to SI; the SI unit comes first in each dimension.
-UNITS_BY_DIMENSION: dict[str, dict[str, float]] = {
-    "length": {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "in": 0.0254},
-    "mass": {"kg": 1.0, "g": 1e-3},
-    "force": {"N": 1.0, "kN": 1e3},
-    "force density": {"N/sqrt(Hz)": 1.0},
-    "mass times length": {"kg*m": 1.0, "g*mm": 1e-6},
-    "stiffness": {"N/m": 1.0, "N/mm": 1e3, "N/um": 1e6},
-    "Hertz constant": {"N/m^1.5": 1.0},
-    "pressure": {"Pa": 1.0, "MPa": 1e6, "GPa": 1e9},
-    "density": {"kg/m^3": 1.0},
-    "inertia": {"kg*m^2": 1.0},
-    "torque": {"N*m": 1.0},
-    "torsional stiffness": {"N*m/rad": 1.0},
-    "torsional damping": {"N*m*s/rad": 1.0},
-    "damping": {"N*s/m": 1.0},
-    "frequency": {"Hz": 1.0, "kHz": 1e3, "rpm": 1.0 / 60.0},
-    "angle": {"rad": 1.0, "deg": math.pi / 180.0},
-    "time": {"s": 1.0, "ms": 1e-3},
-    "acceleration": {"m/s^2": 1.0},
-    "sensitivity": {"V/(m/s^2)": 1.0, "mV/g": 1e-3 / STANDARD_GRAVITY},
-    "dimensionless": {"-": 1.0},
-}
-UNITS = {unit: (dim, f) for dim, table in UNITS_BY_DIMENSION.items() for unit, f in table.items()}
-SI_UNITS = {dim: next(iter(table)) for dim, table in UNITS_BY_DIMENSION.items()}
 
 
 class MachineError(ValueError):
     """An invalid machine file or override; the message lists every problem as ``path: reason``."""
 
 
-class _Rule(NamedTuple):
-    test: Callable[[object], bool]
-    reason: str
-
-
-def _between(lo: float, hi: float, text: str) -> _Rule:
-    """Half-open range lo <= v < hi."""
-    return _Rule(lambda v: lo <= v < hi, f"must be in {text}")
-
-
-def _at_least(n: int) -> _Rule:
-    return _Rule(lambda v: v >= n, f"must be >= {n}")
-
-
-POSITIVE = _Rule(lambda v: v > 0, "must be > 0")
-NON_NEGATIVE = _Rule(lambda v: v >= 0, "must be >= 0")
-DAMPING_RATIO = _between(0.0, 1.0, "[0, 1)")
-SLIP = _Rule(lambda v: 0 <= v <= 0.2, "must be in [0, 0.2]")
-CONFORMITY = _Rule(lambda v: 0.5 < v < 1.0, "must be in (0.5, 1)")
-DIRECTION = _Rule(lambda v: v in ("x", "y"), "must be 'x' or 'y'")
-DIRECTION_3D = _Rule(lambda v: v in ("x", "y", "z"), "must be 'x', 'y' or 'z'")
-
-# Per class, per field: (dimension, rule). Every float field has a dimension; names and flags may
-# appear with dimension None for a rule only.
-SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
-    Material: {
-        "young": ("pressure", POSITIVE),
-        "poisson": ("dimensionless", _between(0.0, 0.5, "[0, 0.5)")),
-        "density": ("density", POSITIVE),
-    },
-    Shaft: {"length": ("length", POSITIVE), "diameter": ("length", POSITIVE),
-            "rotor_mass": ("mass", NON_NEGATIVE), "rotor_position": ("length", NON_NEGATIVE),
-            "unbalance": ("mass times length", NON_NEGATIVE), "unbalance_position": ("length", NON_NEGATIVE),
-            "misalignment_force": ("force", NON_NEGATIVE), "misalignment_position": ("length", NON_NEGATIVE)},
-    Surface: {
-        "waviness": ("length", NON_NEGATIVE),
-        "waviness_orders": ("dimensionless", _at_least(2)),
-        "roughness": ("length", NON_NEGATIVE),
-        "correlation_length": ("length", POSITIVE),
-        "ball_size_spread": ("length", NON_NEGATIVE),
-    },
-    TransferPath: {
-        "n_modes": ("dimensionless", _at_least(0)),
-        "f_min": ("frequency", POSITIVE),
-        "f_max": ("frequency", POSITIVE),
-        "damping_ratio": ("dimensionless", _Rule(lambda v: 0 < v < 1, "must be in (0, 1)")),
-        "damping_spread": ("dimensionless", NON_NEGATIVE),
-        "participation_spread": ("dimensionless", NON_NEGATIVE),
-        "gain": ("dimensionless", NON_NEGATIVE),
-        "cross_coupling": ("dimensionless", _Rule(lambda v: 0 <= v <= 1, "must be in [0, 1]")),
-    },
-    Motor: {
-        "line_frequency": ("frequency", POSITIVE),
-        "rotor_bars": ("dimensionless", _at_least(1)),
-        "rated_torque": ("torque", POSITIVE),
-        "rated_speed_drop": ("dimensionless", _between(0.0, 0.5, "[0, 0.5)")),
-        "magnetic_pull": ("force", NON_NEGATIVE),
-        "bar_pass_force": ("force", NON_NEGATIVE),
-        "torque_ripple": ("dimensionless", _Rule(lambda v: 0 <= v <= 1, "must be in [0, 1]")),
-        "position": ("length", NON_NEGATIVE),
-    },
-    Background: {"force_density": ("force density", NON_NEGATIVE)},
-    Gear: {
-        "n_teeth": ("dimensionless", _at_least(6)),
-        "module": ("length", POSITIVE),
-        "pressure_angle": ("angle", _Rule(lambda v: 0 < v < math.pi / 4, "must be in (0, 45) deg")),
-        "face_width": ("length", POSITIVE),
-        "position": ("length", NON_NEGATIVE),
-        "addendum_coeff": ("dimensionless", POSITIVE),
-        "dedendum_coeff": ("dimensionless", POSITIVE),
-        "bore_diameter": ("length", NON_NEGATIVE),
-        "mass": ("mass", POSITIVE),
-        "inertia": ("inertia", POSITIVE),
-        "eccentricity": ("length", NON_NEGATIVE),
-    },
-    GearMesh: {
-        "backlash": ("length", NON_NEGATIVE),
-        "damping_ratio": ("dimensionless", DAMPING_RATIO),
-        "profile_error_rms": ("length", NON_NEGATIVE),
-        "samples_per_mesh": ("dimensionless", _at_least(8)),
-    },
-    Pedestal: {
-        "mass": ("mass", POSITIVE),
-        "stiffness": ("stiffness", POSITIVE),
-        "damping": ("damping", NON_NEGATIVE),
-        "resonator_mass": ("mass", POSITIVE),
-        "resonator_frequency": ("frequency", POSITIVE),
-        "resonator_damping_ratio": ("dimensionless", DAMPING_RATIO),
-    },
-    Bearing: {
-        "position": ("length", NON_NEGATIVE),
-        "n_balls": ("dimensionless", _at_least(3)),
-        "ball_diameter": ("length", POSITIVE),
-        "pitch_diameter": ("length", POSITIVE),
-        "contact_angle": ("angle", _between(0.0, math.pi / 2, "[0, 90) deg")),
-        "n_rows": ("dimensionless", _at_least(1)),
-        "radial_clearance": ("length", None),
-        "hertz_constant": ("Hertz constant", POSITIVE),
-        "inner_groove_conformity": ("dimensionless", CONFORMITY),
-        "outer_groove_conformity": ("dimensionless", CONFORMITY),
-        "damping": ("damping", NON_NEGATIVE),
-        "row_stagger": ("dimensionless", _between(0.0, 1.0, "[0, 1)")),
-        "slip": ("dimensionless", SLIP),
-        "cage_slip": ("dimensionless", SLIP),
-        "inner_ring_mass": ("mass", NON_NEGATIVE),
-    },
-    Rotor: {"inertia": ("inertia", POSITIVE)},
-    TorsionalLink: {
-        "stiffness": ("torsional stiffness", POSITIVE),
-        "damping": ("torsional damping", NON_NEGATIVE),
-    },
-    Torsion: {
-        "motor_stiffness": ("torsional stiffness", NON_NEGATIVE),
-        "motor_damping": ("torsional damping", NON_NEGATIVE),
-    },
-    CasingMode: {
-        "mass": ("mass", POSITIVE),
-        "frequency": ("frequency", POSITIVE),
-        "damping_ratio": ("dimensionless", DAMPING_RATIO),
-        "direction": (None, DIRECTION),
-    },
-    Sensor: {
-        "direction": (None, DIRECTION),
-        "sensitivity": ("sensitivity", POSITIVE),
-        "noise_floor": ("acceleration", NON_NEGATIVE),
-        "mount_frequency": ("frequency", POSITIVE),
-        "mount_damping_ratio": ("dimensionless", _Rule(lambda v: 0 < v < 1, "must be in (0, 1)")),
-        "highpass": ("frequency", NON_NEGATIVE),
-        "adc_bits": ("dimensionless", _Rule(lambda v: v == 0 or 8 <= v <= 32, "must be 0 (off) or in [8, 32]")),
-        "adc_range": ("acceleration", POSITIVE),
-    },
-    CasingPads: {
-        "vertical": ("stiffness", POSITIVE),
-        "shear": ("stiffness", POSITIVE),
-        "size": ("length", POSITIVE),
-        "damping_ratio": ("dimensionless", DAMPING_RATIO),
-    },
-    CasingBore: {"x": ("length", POSITIVE), "y": ("length", POSITIVE), "radius": ("length", POSITIVE),
-                 "boss_radius": ("length", POSITIVE)},
-    CasingSensor: {"x": ("length", None), "y": ("length", None), "z": ("length", None),
-                   "direction": (None, DIRECTION_3D)},
-    FECasing: {
-        "width": ("length", POSITIVE),
-        "height": ("length", POSITIVE),
-        "wall": ("length", POSITIVE),
-        "base": ("length", POSITIVE),
-        "flange": ("length", NON_NEGATIVE),
-        "boss_length": ("length", NON_NEGATIVE),
-        "rib_thickness": ("length", NON_NEGATIVE),
-        "element_size": ("length", POSITIVE),
-        "element_order": (None, _Rule(lambda v: v in (1, 2), "must be 1 or 2")),
-        "n_modes": (None, _at_least(0)),
-        "damping_ratio": ("dimensionless", DAMPING_RATIO),
-        "frequency_scale": ("dimensionless", POSITIVE),
-        "frequency_spread": ("dimensionless", _between(0.0, 0.5, "[0, 0.5)")),
-        "boundary_stiffness_scale": ("dimensionless", POSITIVE),
-        "impulse_response_f_max": ("frequency", POSITIVE),
-    },
-    FEShafts: {
-        "element_length": ("length", POSITIVE),
-        "n_modes": (None, _at_least(0)),
-        "damping_ratio": ("dimensionless", DAMPING_RATIO),
-    },
-    Operating: {
-        "speed_hz": ("frequency", POSITIVE),
-        "load_nm": ("torque", NON_NEGATIVE),
-        "radial_load_n": ("force", NON_NEGATIVE),
-        "radial_load_position": ("length", NON_NEGATIVE),
-        "fs_out": ("frequency", POSITIVE),
-    },
-}
 LEAF_KEYS = ("value", "unit", "source")
 _INVALID = object()  # a value that failed; its problem is already recorded
-_QUANTITY = re.compile(r"(?P<number>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?P<unit>.*)")
 
 
 # ---------------------------------------------------------------------------------------- public
@@ -284,26 +63,8 @@ def describe_machine(
     return [(path, value, unit, sources.get(path, "schema default")) for path, value, unit in _leaves(machine, "")]
 
 
-def parse_quantity(text: str, dimension: str | None = None) -> float:
-    """The SI value of ``"number [unit]"`` (``"7.12 mm"``, ``"1800 rpm"``, ``"0.5"`` is already SI).
-
-    With ``dimension`` (a key of :data:`UNITS_BY_DIMENSION`) the unit must be of that dimension.
-    Raises ``ValueError`` naming the problem.
-    """
-    match = _QUANTITY.fullmatch(text.strip())
-    if match is None:
-        raise _Bad(f"expected a number with an optional unit, got {text!r}")
-    unit = match["unit"]
-    return _to_si(_number(match["number"]), _factor(unit, dimension) if unit else 1.0)
-
-
-def machine_to_dict(machine: Machine) -> dict:
-    """The machine as JSON-able data in SI units (tuples become lists)."""
-    return _plain_data(dataclasses.asdict(machine))
-
-
 def machine_from_dict(data: dict) -> Machine:
-    """The inverse of :func:`machine_to_dict`, validated like a preset (values are SI numbers)."""
+    """The inverse of :func:`~datagen.machines.schema.machine_to_dict`, validated like a preset (SI values)."""
     if not isinstance(data, dict):
         raise MachineError("machine: expected a mapping")
     return _build_and_check("machine dict", _as_overrides(data))[0]
@@ -316,10 +77,6 @@ class _Override(NamedTuple):
     """A value given in SI (or as ``"number unit"``) by an override rather than as a YAML leaf."""
 
     value: object
-
-
-class _Bad(ValueError):
-    """One problem with one value; the caller adds the path."""
 
 
 @dataclasses.dataclass
@@ -500,15 +257,16 @@ def _scalar(node, shape: _Shape, spec, path: str, ctx: _Context):
         elif isinstance(node, dict):
             value, source = _from_leaf(node, shape, dim)
         elif shape.type is float:
-            raise _Bad(f"a physical quantity needs {{{', '.join(LEAF_KEYS)}}}")
+            raise ValueProblem(f"a physical quantity needs {{{', '.join(LEAF_KEYS)}}}")
         else:
             value, source = _typed(node, shape), ""
-    except _Bad as e:
+    except ValueProblem as e:
         ctx.problem(path, str(e))
         return _INVALID
     ctx.sources[path] = source
-    if value is not None and rule is not None and not rule.test(value):
-        ctx.problem(path, f"{rule.reason}, got {_format(value, dim)}")
+    reason = rule_problem(rule, value, dim)
+    if reason is not None:
+        ctx.problem(path, reason)
         return _INVALID
     return value
 
@@ -519,16 +277,16 @@ def _from_leaf(node: dict, shape: _Shape, dim: str | None):
     if unknown or missing:
         detail = [f"unknown key {', '.join(unknown)}"] if unknown else []
         detail += [f"missing {', '.join(missing)}"] if missing else []
-        raise _Bad(f"a value is {{{', '.join(LEAF_KEYS)}}}; {'; '.join(detail)}")
+        raise ValueProblem(f"a value is {{{', '.join(LEAF_KEYS)}}}; {'; '.join(detail)}")
     source = node["source"]
     if not isinstance(source, str) or not source.strip():
-        raise _Bad("source must be a non-empty string")
-    factor = _factor(node["unit"], dim or "dimensionless")
+        raise ValueProblem("source must be a non-empty string")
+    factor = unit_factor(node["unit"], dim or "dimensionless")
     value = node["value"]
     if value is None:
         return _null(shape), source
     if shape.type is float:
-        return _to_si(_number(value), factor), source
+        return to_si(as_number(value), factor), source
     return _typed(value, shape), source
 
 
@@ -538,7 +296,7 @@ def _from_override(value, shape: _Shape, dim: str | None):
     if shape.type is float and isinstance(value, str):
         return parse_quantity(value, dim)
     if shape.type is float:
-        return _number(value)
+        return as_number(value)
     if isinstance(value, str) and shape.type is not str:
         return _parse_plain(value, shape.type)
     return _typed(value, shape)
@@ -546,65 +304,29 @@ def _from_override(value, shape: _Shape, dim: str | None):
 
 def _null(shape: _Shape):
     if not shape.optional:
-        raise _Bad("must not be null")
+        raise ValueProblem("must not be null")
     return None
-
-
-def _factor(unit, dim: str | None) -> float:
-    """The factor to SI of ``unit``, which must be of dimension ``dim`` unless that is None."""
-    if not isinstance(unit, str) or unit not in UNITS:
-        raise _Bad(f"unknown unit {unit!r}; known: {', '.join(UNITS)}")
-    unit_dim, factor = UNITS[unit]
-    if dim is not None and unit_dim != dim:
-        raise _Bad(f"unit {unit!r} is a {unit_dim}, expected a {dim} ({', '.join(UNITS_BY_DIMENSION[dim])})")
-    return factor
-
-
-def _to_si(number: float, factor: float) -> float:
-    """``number * factor`` rounded to 15 digits, so that 7.12 mm reads 0.00712 and not 0.0071200000000000005."""
-    return number if factor == 1.0 else float(f"{number * factor:.15g}")
-
-
-def _number(value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise _Bad(f"expected a number, got {value!r}")
-    try:
-        number = float(value)  # strings too: YAML 1.1 reads 5e8 (no dot) as a string
-    except ValueError:
-        raise _Bad(f"expected a number, got {value!r}") from None
-    if not math.isfinite(number):
-        raise _Bad(f"must be finite, got {value!r}")
-    return number
 
 
 def _parse_plain(text: str, kind: type):
     if kind is bool:
         flags = {"true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
         if text.strip().lower() not in flags:
-            raise _Bad(f"expected true or false, got {text!r}")
+            raise ValueProblem(f"expected true or false, got {text!r}")
         return flags[text.strip().lower()]
     try:
         return int(text)
     except ValueError:
-        raise _Bad(f"expected an integer, got {text!r}") from None
+        raise ValueProblem(f"expected an integer, got {text!r}") from None
 
 
 def _typed(value, shape: _Shape):
     kind = shape.type
     if kind is int and (isinstance(value, bool) or not isinstance(value, int)):
-        raise _Bad(f"expected an integer, got {value!r}")
+        raise ValueProblem(f"expected an integer, got {value!r}")
     if not isinstance(value, kind):
-        raise _Bad(f"expected {'a string' if kind is str else 'true or false'}, got {value!r}")
+        raise ValueProblem(f"expected {'a string' if kind is str else 'true or false'}, got {value!r}")
     return value
-
-
-def _format(value, dim: str | None) -> str:
-    if not isinstance(value, float):
-        return repr(value)
-    return f"{value:g}" + (f" {SI_UNITS[dim]}" if dim not in (None, "dimensionless") else "")
-
-
-# ----------------------------------------------------------------------------------- overrides
 
 
 def _override_items(overrides, ctx: _Context) -> list[tuple[str, object]]:
@@ -725,9 +447,7 @@ def _check_bearings(m: Machine) -> list[str]:
 def _check_gears(m: Machine) -> list[str]:
     out = []
     for name, g in m.gears.items():
-        root = g.module * (g.n_teeth - 2.0 * g.dedendum_coeff)
-        if g.bore_diameter >= root:
-            out.append(f"gears.{name}.bore_diameter: must be smaller than the root diameter ({root:g} m)")
+        out += gear_problems(g, f"gears.{name}")
         if name in m.torsion.rotors:
             out.append(f"torsion.rotors.{name}: a gear is already a rotor of that name; rename one")
     for i, mesh in enumerate(m.meshes):
@@ -881,11 +601,3 @@ def _leaves(obj, path: str) -> Iterator[tuple[str, object, str]]:
         else:
             dim = SPEC.get(type(obj), {}).get(f.name, (None, None))[0]
             yield here, value, SI_UNITS[dim] if dim else ""
-
-
-def _plain_data(x):
-    if isinstance(x, dict):
-        return {k: _plain_data(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_plain_data(v) for v in x]
-    return x

@@ -8,7 +8,7 @@ Lateral coordinates: ``y`` is vertical and parallel to the gear line of action, 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 
 @dataclass(frozen=True)
@@ -320,3 +320,16 @@ class Machine:
     cms: Cms | None = None  # the finite-element model of fidelity cms; None: lpm only
     motor: Motor | None = None  # None: the motor rotor turns at the commanded speed, exciting nothing
     background: Background = field(default_factory=Background)
+
+
+def machine_to_dict(machine: Machine) -> dict:
+    """The machine as JSON-able data in SI units (tuples become lists)."""
+    return _plain_data(asdict(machine))
+
+
+def _plain_data(x):
+    if isinstance(x, dict):
+        return {k: _plain_data(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain_data(v) for v in x]
+    return x

@@ -304,36 +304,88 @@ def _gaussian_roughness(
     return field / field.std()
 
 
-def _check_fault(fault: BearingFault, bearing: Bearing) -> None:
+def _surface(fault_type: str, bearing: Bearing) -> tuple[float, str]:
+    """Radius (m) and name of the surface a defect of ``fault_type`` lies on."""
+    if fault_type == "bearing_outer_race":
+        return outer_race_radius(bearing), "outer race"
+    if fault_type == "bearing_inner_race":
+        return inner_race_radius(bearing), "inner race"
+    return 0.5 * bearing.ball_diameter, "ball"
+
+
+_TABLE_POINTS = 512  # defect table of a simulation
+_CORRELATION_LENGTH = 0.3e-3  # m, of an extended fault's roughness in a simulation
+
+
+def fault_problems(fault: BearingFault, bearing: Bearing, n_points: int = _TABLE_POINTS,
+                   correlation_length: float = _CORRELATION_LENGTH) -> list[str]:
+    """``"<field>: <reason>"`` for every rule ``fault`` breaks on ``bearing`` (with the table of
+    :func:`defect_profile`); none: it can be simulated.
+
+    Each rule bounds one field (or entry + exit) from one side, so a range of faults is valid if its
+    lowest and its highest fault are.
+
+    >>> b = Bearing("shaft", 0.0, n_balls=9, ball_diameter=7.94e-3, pitch_diameter=39.04e-3)
+    >>> fault_problems(BearingFault("bearing_outer_race", "de", row=1, depth=-1e-6), b)
+    ['row: 1 outside 0..0 (the bearing has 1 row)', 'depth: must be >= 0, got -0.001 mm']
+    """
     if fault.type not in BEARING_FAULTS:
-        raise ValueError(f"type: {fault.type!r} is not one of {BEARING_FAULTS}")
+        return [f"type: {fault.type!r} is not one of {', '.join(BEARING_FAULTS)}"]
     if fault.extent not in EXTENTS:
-        raise ValueError(f"extent: {fault.extent!r} is not one of {EXTENTS}")
-    if not 0 <= fault.row < bearing.n_rows:
-        raise ValueError(f"row: {fault.row} outside 0..{bearing.n_rows - 1}")
-    if not 0 <= fault.ball < bearing.n_balls:
-        raise ValueError(f"ball: {fault.ball} outside 0..{bearing.n_balls - 1}")
+        return [f"extent: {fault.extent!r} is not one of {', '.join(EXTENTS)}"]
+    if fault.extent == "extended" and fault.type == "bearing_ball":
+        return ["extent: an extended fault must be on the outer or inner race"]
+    out = []
+    rows, balls = bearing.n_rows, bearing.n_balls
+    if not 0 <= fault.row < rows:
+        out.append(f"row: {fault.row} outside 0..{rows - 1} (the bearing has {rows} row{'s' * (rows > 1)})")
+    if not 0 <= fault.ball < balls:
+        out.append(f"ball: {fault.ball} outside 0..{balls - 1} (the bearing has {balls} balls per row)")
+    radius, surface = _surface(fault.type, bearing)
+    if fault.extent == "localized":
+        limit, what = ((math.pi * radius, "half the ball circumference") if fault.type == "bearing_ball" else
+                       (0.5 * math.pi * radius, f"a quarter of the {surface} circumference"))
+        spacing = 2.0 * math.pi * radius / balls
+        if not fault.size > 0.0:
+            out.append(f"size: must be > 0, got {fault.size * 1e3:g} mm")
+        elif fault.size > limit:
+            out.append(f"size: {fault.size * 1e3:g} mm is longer than {what} ({limit * 1e3:.3g} mm), the longest "
+                       "localized defect")
+        elif fault.type != "bearing_ball" and fault.size >= spacing:
+            out.append(f"size: {fault.size * 1e3:g} mm is longer than the ball spacing on the {surface} "
+                       f"({spacing * 1e3:.3g} mm): more than one ball would be in the spall; make it an extended fault")
+    else:
+        if not 0.0 < fault.arc < 2.0 * math.pi:
+            out.append(f"arc: {math.degrees(fault.arc):g} deg must be in (0, 360) deg")
+        elif (needed := int(math.ceil(4.0 * fault.arc * radius / correlation_length)) + 1) > n_points:
+            out.append(f"arc: {math.degrees(fault.arc):g} deg needs a table of {needed} points (a quarter of the "
+                       f"{correlation_length * 1e3:g} mm roughness correlation length apart); it has {n_points}")
+        if not fault.roughness >= 0.0:
+            out.append(f"roughness: must be >= 0, got {fault.roughness * 1e6:g} um")
     if not fault.depth >= 0.0:
-        raise ValueError("depth: must be >= 0")
-    if not fault.entry >= 0.0:
-        raise ValueError("entry: must be >= 0")
-    if not fault.exit >= 0.0:
-        raise ValueError("exit: must be >= 0")
+        out.append(f"depth: must be >= 0, got {fault.depth * 1e3:g} mm")
+    elif fault.depth > 0.5 * bearing.ball_diameter:
+        out.append(f"depth: {fault.depth * 1e3:g} mm is deeper than the ball can enter (at most its radius, "
+                   f"{0.5e3 * bearing.ball_diameter:.3g} mm, into a spall longer than the ball diameter)")
+    for name in ("entry", "exit"):
+        if not getattr(fault, name) >= 0.0:
+            out.append(f"{name}: must be >= 0, got {getattr(fault, name):g}")
     if fault.entry + fault.exit > 1.0:
-        raise ValueError("entry: entry + exit must not exceed 1")
+        out.append(f"entry: entry + exit = {fault.entry + fault.exit:g} must not exceed 1")
     if fault.width is not None and not fault.width > 0.0:
-        raise ValueError("width: must be > 0 (or none: the size)")
+        out.append(f"width: must be > 0 (or none: the size), got {fault.width * 1e3:g} mm")
     if not fault.axis_wander >= 0.0:
-        raise ValueError("axis_wander: must be >= 0")
+        out.append(f"axis_wander: must be >= 0, got {fault.axis_wander:g} rad")
+    return out
 
 
 def defect_profile(
     fault: BearingFault,
     bearing: Bearing,
     rng: np.random.Generator,
-    n_points: int = 512,
+    n_points: int = _TABLE_POINTS,
     *,
-    correlation_length: float = 0.3e-3,
+    correlation_length: float = _CORRELATION_LENGTH,
 ) -> DefectProfile:
     """Depth profile of a race or ball defect on a uniform angular grid.
 
@@ -381,31 +433,21 @@ def defect_profile(
     Raises
     ------
     ValueError
-        ``"<field>: <reason>"`` for an invalid fault field (size > 0; depth >= 0; a localized race
-        defect at most a quarter of the race circumference, a ball defect at most half the ball
-        circumference; arc in (0, 2 pi); row and ball indices within the bearing; an extended
-        ball fault) or ``n_points``.
+        ``"<field>: <reason>"`` for an invalid fault (the rules of :func:`fault_problems`),
+        ``n_points`` or ``correlation_length``.
     """
     _check_geometry(bearing)
-    _check_fault(fault, bearing)
     if n_points < 3:
         raise ValueError("n_points: need at least 3 points")
+    if not correlation_length > 0.0:
+        raise ValueError("correlation_length: must be > 0")
+    problems = fault_problems(fault, bearing, n_points, correlation_length)
+    if problems:
+        raise ValueError("; ".join(problems))
     d = bearing.ball_diameter
-    if fault.type == "bearing_outer_race":
-        radius = outer_race_radius(bearing)
-    elif fault.type == "bearing_inner_race":
-        radius = inner_race_radius(bearing)
-    else:
-        radius = 0.5 * d
+    radius = _surface(fault.type, bearing)[0]
 
     if fault.extent == "localized":
-        if not fault.size > 0.0:
-            raise ValueError("size: must be > 0")
-        if fault.type == "bearing_ball":
-            if fault.size > math.pi * radius:
-                raise ValueError(f"size: {fault.size} m exceeds half the ball circumference")
-        elif fault.size > 0.5 * math.pi * radius:
-            raise ValueError(f"size: {fault.size} m exceeds a quarter of the race circumference")
         length = fault.size
         s = np.linspace(0.0, length, n_points)
         race = math.inf if fault.type == "bearing_ball" else radius
@@ -415,19 +457,8 @@ def defect_profile(
         )
         return DefectProfile(extent=length / radius, depth=depth)
 
-    if fault.type == "bearing_ball":
-        raise ValueError("extent: an extended fault must be on the outer or inner race")
-    if not 0.0 < fault.arc < 2.0 * math.pi:
-        raise ValueError("arc: must be in (0, 2 pi)")
-    if not fault.roughness >= 0.0:
-        raise ValueError("roughness: must be >= 0")
-    if not correlation_length > 0.0:
-        raise ValueError("correlation_length: must be > 0")
     length = fault.arc * radius
     spacing = length / (n_points - 1)
-    if spacing > 0.25 * correlation_length:
-        needed = int(math.ceil(4.0 * length / correlation_length)) + 1
-        raise ValueError(f"n_points: grid spacing exceeds correlation_length / 4; use >= {needed}")
     s = np.linspace(0.0, length, n_points)
     surface = fault.depth + fault.roughness * _gaussian_roughness(rng, n_points, spacing, correlation_length)
     raw = _ramp(s, length, fault.entry * length, fault.exit * length) * np.maximum(surface, 0.0)

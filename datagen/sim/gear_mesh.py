@@ -26,7 +26,8 @@ Conventions
 * Profile deviation ``e`` (m, along the line of action) is positive where material is missing, so it
   reduces the mesh compression ``delta = r_b1 theta1 - r_b2 theta2 + y1 - y2 - e``.
 * Tooth faults (``GearFault``) are passed per side; ``fault.gear`` is not checked here. A fault covers
-  teeth ``tooth, tooth + 1, ..., tooth + n_teeth - 1`` (mod z); one fault per tooth.
+  teeth ``tooth, tooth + 1, ..., tooth + n_teeth - 1`` (mod z), at most z - 1 of them; one fault
+  per tooth. :func:`fault_problems` gives the rules of a fault.
 
 References
 ----------
@@ -54,6 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from datagen.machines.rules import field_problems, gear_problems
 from datagen.machines.schema import Gear, Material
 from datagen.sim.scenario import GEAR_FAULTS, GearFault
 
@@ -65,6 +67,7 @@ __all__ = [
     "hertz_compliance",
     "involute",
     "mesh_geometry",
+    "fault_problems",
     "mesh_stiffness",
     "pair_stiffness",
     "tooth_compliance",
@@ -393,8 +396,8 @@ def pair_stiffness(
     """Stiffness (N/m) of one tooth pair at roll distance ``s`` from the start of active contact.
 
     k_pair = 1 / (1/k_h + sum over both teeth of (1/k_b + 1/k_s + 1/k_a + 1/k_f)), with the faults
-    of the two teeth applied as in :func:`mesh_stiffness` (their ``tooth`` and ``n_teeth`` are not
-    used here). ``s`` must lie in [0, eps p_b].
+    of the two teeth applied as in :func:`mesh_stiffness` (their ``tooth`` and ``n_teeth`` must fit
+    the gear but are not used here). ``s`` must lie in [0, eps p_b].
     """
     geo = mesh_geometry(driver, driven)
     s = np.atleast_1d(np.asarray(s, dtype=float))
@@ -406,7 +409,9 @@ def pair_stiffness(
     for gear, roll, span, fault, name in zip(
         (driver, driven), _rolls(geo, s), _profiles(geo), (driver_fault, driven_fault), names
     ):
-        state = None if fault is None else _fault_state(fault, name)
+        if fault is not None:
+            _refuse(fault_problems(fault, gear), name)
+        state = None if fault is None else _fault_state(fault)
         teeth.append(_tooth_terms(gear, width, roll, span, state, fillet))
     return _pair(teeth[0], teeth[1], hertz_compliance(driver.material, driven.material, width))[0]
 
@@ -539,20 +544,21 @@ def _fold(per_pair: np.ndarray, n: int) -> np.ndarray:
 
 
 def _check_gear(gear: Gear, name: str) -> None:
-    if not isinstance(gear.n_teeth, (int, np.integer)) or gear.n_teeth < 3:
-        raise ValueError(f"{name}.n_teeth: {gear.n_teeth} must be an integer >= 3")
-    for field in ("module", "face_width", "bore_diameter"):
-        value = getattr(gear, field)
-        if not value > 0:
-            raise ValueError(f"{name}.{field}: {value} must be positive")
-    if not 0 < gear.pressure_angle < math.pi / 2:
-        raise ValueError(f"{name}.pressure_angle: {gear.pressure_angle} must be in (0, pi/2)")
-    if not 0 < gear.addendum_coeff < gear.dedendum_coeff:
-        raise ValueError(f"{name}.dedendum_coeff: {gear.dedendum_coeff} must exceed addendum_coeff > 0")
-    if 0.5 * gear.bore_diameter >= gear.module * (0.5 * gear.n_teeth - gear.dedendum_coeff):
-        raise ValueError(f"{name}.bore_diameter: {gear.bore_diameter} reaches the root circle")
-    if not gear.material.young > 0 or not -1 < gear.material.poisson < 0.5:
-        raise ValueError(f"{name}.material: needs young > 0 and -1 < poisson < 0.5")
+    problems = field_problems(gear, name) + gear_problems(gear, name)  # the machine's own rules
+    if problems:
+        raise ValueError("; ".join(problems))
+
+
+def _crack_problems(g: ToothGeometry, depth: float, angle: float) -> list[str]:
+    if not depth > 0:
+        return [f"crack_depth: {depth:g} m must be positive"]
+    if not 0 < angle <= math.pi / 2:
+        return [f"crack_angle: {math.degrees(angle):g} deg must be in (0, 90] deg"]
+    limit = g.root_half_thickness / math.sin(angle)  # where the crack reaches the tooth centre line
+    if not depth < limit:
+        return [f"crack_depth: {depth * 1e3:.4g} mm reaches the tooth centre line at crack_angle "
+                f"{math.degrees(angle):.4g} deg (limit {limit * 1e3:.4g} mm); deeper cracks are beyond the model"]
+    return []
 
 
 def _crack_section(g: ToothGeometry, depth: float | None, angle: float) -> tuple[float, float]:
@@ -563,18 +569,9 @@ def _crack_section(g: ToothGeometry, depth: float | None, angle: float) -> tuple
     """
     if depth is None:
         return 0.0, g.involute_end
-    if not depth > 0:
-        raise ValueError(f"crack_depth: {depth} must be positive")
-    if not 0 < angle <= math.pi / 2:
-        raise ValueError(f"crack_angle: {angle} must be in (0, pi/2]")
+    _refuse(_crack_problems(g, depth, angle))
     a_tip = g.half_angle - math.sqrt((g.tip_radius / g.base_radius) ** 2 - 1.0)
     h_q = g.root_half_thickness - depth * math.sin(angle)
-    if h_q <= 0:
-        limit = g.root_half_thickness / math.sin(angle)
-        raise ValueError(
-            f"crack_depth: {depth:.4g} m reaches the tooth centre line (limit {limit:.4g} m at this angle);"
-            " deeper cracks are beyond the model"
-        )
     top = min(0.0, g.involute_end)
     if g.half_thickness(a_tip) >= h_q:
         return h_q, a_tip
@@ -600,22 +597,49 @@ def _profiles(geo: MeshGeometry) -> tuple[tuple[float, float], tuple[float, floa
     return (geo.roll_start, geo.roll_end), driven
 
 
-def _fault_state(fault: GearFault, name: str) -> _ToothState:
+def fault_problems(fault: GearFault, gear: Gear) -> list[str]:
+    """``"<field>: <reason>"`` for every rule ``fault`` breaks on ``gear``; none: it can be simulated.
+
+    Each rule bounds one field from one side (the crack depth's limit falls as its angle grows), so
+    a range of faults is valid if its lowest and its highest fault are.
+
+    >>> gear = Gear(32, 3e-3, math.radians(20), 0.02, Material(200e9, 0.3, 7850), "shaft", 0.0)
+    >>> fault_problems(GearFault("gear_crack", "g", tooth=31, n_teeth=32), gear)
+    ['n_teeth: 32 outside 1..31 (a 32-tooth gear keeps a healthy tooth)']
+    """
     if fault.type not in GEAR_FAULTS:
-        raise ValueError(f"{name}.type: {fault.type!r} is not one of {GEAR_FAULTS}")
+        return [f"type: {fault.type!r} is not one of {', '.join(GEAR_FAULTS)}"]
+    z = gear.n_teeth
+    out = []
+    if not 0 <= fault.tooth < z:
+        out.append(f"tooth: {fault.tooth} is not a tooth of the gear (0..{z - 1}, {z} teeth)")
+    if not 1 <= fault.n_teeth < z:
+        out.append(f"n_teeth: {fault.n_teeth} outside 1..{z - 1} (a {z}-tooth gear keeps a healthy tooth)")
     if not 0.0 <= fault.severity <= 1.0:
-        raise ValueError(f"{name}.severity: {fault.severity} outside [0, 1]")
+        out.append(f"severity: {fault.severity:g} outside [0, 1]")
+    if fault.type == "gear_crack" and fault.crack_depth is not None:
+        out += _crack_problems(tooth_geometry(gear), fault.crack_depth, fault.crack_angle)
+    if fault.type == "gear_spall":
+        if not 0.0 <= fault.spall_position <= 1.0:
+            out.append(f"spall_position: {fault.spall_position:g} outside [0, 1]")
+        if not fault.spall_length > 0:
+            out.append(f"spall_length: {fault.spall_length * 1e3:g} mm must be > 0")
+        if not fault.spall_depth >= 0:
+            out.append(f"spall_depth: {fault.spall_depth * 1e3:g} mm must be >= 0")
+    return out
+
+
+def _refuse(problems: list[str], where: str = "") -> None:
+    if problems:
+        raise ValueError("; ".join(f"{where}.{p}" if where else p for p in problems))
+
+
+def _fault_state(fault: GearFault) -> _ToothState:
     if fault.type == "gear_crack":
         if fault.crack_depth is not None:
             return _ToothState(crack_depth=fault.crack_depth, crack_angle=fault.crack_angle)
         return _ToothState(factor=1.0 - fault.severity)
     if fault.type == "gear_spall":
-        if not 0.0 <= fault.spall_position <= 1.0:
-            raise ValueError(f"{name}.spall_position: {fault.spall_position} outside [0, 1]")
-        if not fault.spall_length > 0:
-            raise ValueError(f"{name}.spall_length: {fault.spall_length} must be positive")
-        if fault.spall_depth < 0:
-            raise ValueError(f"{name}.spall_depth: {fault.spall_depth} must be >= 0")
         spall = (fault.spall_position, fault.spall_length, 1.0 - fault.severity, fault.spall_depth)
         return _ToothState(spall=spall)
     if fault.type == "gear_chipped_tooth":
@@ -627,15 +651,11 @@ def _tooth_states(gear: Gear, faults, name: str) -> dict[int, _ToothState]:
     states: dict[int, _ToothState] = {}
     for index, fault in enumerate(faults):
         label = f"{name}[{index}]"
-        state = _fault_state(fault, label)
-        if not 0 <= fault.tooth < gear.n_teeth:
-            raise ValueError(f"{label}.tooth: {fault.tooth} outside the gear's teeth 0..{gear.n_teeth - 1}")
-        if not 1 <= fault.n_teeth <= gear.n_teeth:
-            raise ValueError(f"{label}.n_teeth: {fault.n_teeth} must be in 1..{gear.n_teeth}")
+        _refuse(fault_problems(fault, gear), label)
         for tooth in (fault.tooth + np.arange(fault.n_teeth)) % gear.n_teeth:
             if int(tooth) in states:
                 raise ValueError(f"{label}.tooth: tooth {int(tooth)} already has a fault")
-            states[int(tooth)] = state
+            states[int(tooth)] = _fault_state(fault)
     return states
 
 

@@ -22,9 +22,9 @@ import math
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..machines.schema import Machine
+from ..machines.schema import Machine, machine_to_dict
 from . import bearing as brg
-from .gear_mesh import mesh_stiffness
+from .gear_mesh import fault_problems as gear_fault_problems, mesh_stiffness
 from .excitation import (PROCESS_CLOCK, OnClock, OrnsteinUhlenbeck, RandomWalk, cage_wander_step, contact_share,
                          excitation, loaded_speed)
 from .integrate import ForceModel, Inputs, State, initial_forces, modal_arrays, modal_system, new_state, run_block
@@ -37,6 +37,7 @@ from .scenario import (BEARING_FAULTS, FAULT_TYPES, GEAR_FAULTS, BearingFault, G
                        SpeedProfile)
 from .statics import OperatingPoint, operating_point
 from .timing import SpeedProfiles
+from ..units import parse_quantity
 
 _BLOCK = 16384
 _MAX_ACCEL = 1e8  # m/s^2; beyond this the integration has diverged
@@ -450,22 +451,13 @@ def check_scenario(machine: Machine, scenario: Scenario) -> None:
             if not isinstance(f, BearingFault) or f.bearing not in machine.bearings:
                 problems.append(f"{where}.bearing: {getattr(f, 'bearing', None)!r} is not a bearing of {machine.name} "
                                 f"({', '.join(machine.bearings)})")
-                continue
-            try:
-                brg.defect_profile(f, machine.bearings[f.bearing], np.random.default_rng(0))
-            except ValueError as e:
-                problems.append(f"{where}.{e}")
-        elif f.type in GEAR_FAULTS and (not isinstance(f, GearFault) or f.gear not in machine.gears):
+            else:
+                problems += [f"{where}.{p}" for p in brg.fault_problems(f, machine.bearings[f.bearing])]
+        elif not isinstance(f, GearFault) or f.gear not in machine.gears:
             problems.append(f"{where}.gear: {getattr(f, 'gear', None)!r} is not a gear of {machine.name} "
                             f"({', '.join(machine.gears) or 'it has none'})")
-        elif f.type in GEAR_FAULTS:
-            z = machine.gears[f.gear].n_teeth
-            if not 0 <= f.tooth < z:
-                problems.append(f"{where}.tooth: {f.tooth} is not a tooth of {f.gear} (0..{z - 1})")
-            if not 1 <= f.n_teeth < z:
-                problems.append(f"{where}.n_teeth: {f.n_teeth} adjacent faulty teeth on a {z}-tooth gear")
-            if not 0 <= f.severity <= 1:
-                problems.append(f"{where}.severity: {f.severity} is outside [0, 1]")
+        else:
+            problems += [f"{where}.{p}" for p in gear_fault_problems(f, machine.gears[f.gear])]
     if problems:
         raise ValueError("; ".join(problems))
 
@@ -498,8 +490,6 @@ def labels(machine: Machine, scenario: Scenario) -> dict:
 
 
 def _params(machine, scenario, op: OperatingPoint, tables, hertz, settings: Settings, duration_s, ovs) -> dict:
-    from ..machines.load import machine_to_dict
-
     return {
         "machine": machine_to_dict(machine),
         "scenario": {"speed": dataclasses.asdict(scenario.speed), "load": dataclasses.asdict(scenario.load),
@@ -524,8 +514,6 @@ def default_scenario(machine: Machine, fault_type: str = "healthy", fault_overri
     bearing fault on the bearing under the first sensor (else the first bearing), a gear fault on
     tooth 0 of the first mesh's driven gear. ``fault_overrides`` maps fault field names to values
     (numbers, or strings with units such as ``"2 mm"``)."""
-    from ..machines.load import parse_quantity
-
     op = machine.operating
     speed, load = SpeedProfile(op.speed_hz), LoadProfile(op.load_nm)
     overrides = dict(fault_overrides or {})

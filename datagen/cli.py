@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from .machines.load import MachineError, describe_machine, list_presets, load_machine
-from .sim.scenario import FAULT_TYPES
+from .sim.scenario import FAULT_TYPES, FIDELITIES, VIRTUAL_SENSORS
 
 SIMULATE_EPILOG = f"""\
 --set KEY=VALUE (repeatable):
@@ -62,10 +62,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="fault type, one of the list below (default: %(default)s)")
     sim.add_argument("--set", dest="settings", action="append", type=_key_value, default=[], metavar="KEY=VALUE",
                      help="a fault or machine value; repeatable, see below")
-    sim.add_argument("--fidelity", default="lpm", choices=("lpm", "cms"),
+    sim.add_argument("--fidelity", default="lpm", choices=FIDELITIES,
                      help="lpm: lumped-parameter model; cms: finite-element casing and shafts, Craig-Bampton "
                           "reduced (the first run reduces the casing, minutes, and caches it) (default: %(default)s)")
-    sim.add_argument("--virtual-sensor", default="recovery", choices=("recovery", "impulse_response"),
+    sim.add_argument("--virtual-sensor", default="recovery", choices=VIRTUAL_SENSORS,
                      help="cms: accelerations recovered from the reduced casing, or the bearing forces convolved "
                           "with impulse responses of the full casing (default: %(default)s)")
     sim.add_argument("--duration", type=_positive_float, default=1.0, metavar="S",

@@ -143,14 +143,12 @@ from ..machines.load import MachineError, describe_machine, load_machine
 from ..machines.schema import machine_to_dict
 from ..sim import bearing as brg
 from ..sim.gear_mesh import fault_problems as gear_fault_problems
-from ..sim.scenario import BEARING_FAULTS, EXTENTS, FAULT_TYPES, BearingFault, GearFault
+from ..sim.scenario import BEARING_FAULTS, EXTENTS, FAULT_TYPES, FIDELITIES, VIRTUAL_SENSORS, BearingFault, GearFault
 from ..units import dimension_of, parse_quantity
+from .spec import SPLITS
 from .sampling import Choice, Distribution, Fixed, Grid, LogUniform, Scaled, TruncatedNormal, Uniform
 
 SCHEMA_VERSION = 1
-SPLITS = ("train", "val", "test")
-FIDELITIES = ("lpm", "cms")
-VIRTUAL_SENSORS = ("recovery", "impulse_response")
 DISTRIBUTIONS = ("fixed", "uniform", "log_uniform", "truncated_normal", "choice", "grid")
 DEG = math.pi / 180.0
 
@@ -1632,7 +1630,7 @@ class _Parser:
                                  f"cannot hold out {fld!r}; {hint}(fields: {', '.join(HELD_OUT_FIELDS)})")
                     ok = False
                 split = h.get("split", "test")
-                if split not in ("val", "test"):
+                if split not in SPLITS[1:]:
                     self.problem(f"{here}.split", f"held-out recordings go to val or test, got {split!r}")
                     ok = False
                 values = rng = None

@@ -5,6 +5,8 @@ from dataclasses import dataclass, field
 
 from ..sim.scenario import Scenario
 
+SPLITS = ("train", "val", "test")  # in the order the index, the card and the reader list them
+
 
 @dataclass(frozen=True)
 class Interference:

@@ -39,11 +39,11 @@ import pyarrow.parquet as pq
 import yaml
 
 from ..io import LABELS, SENSORS_KEY
+from .spec import SPLITS
 
 N_SAMPLES_KEY = b"datagen.n_samples"  # the fixed signal length ("null" for variable-length lists)
 HF_KEY = b"huggingface"  # features as `datasets` embeds them, so a lone shard still loads with ClassLabel
 ROW_GROUP_BYTES = 32 * 2**20  # uncompressed bytes per row group (the signals dominate)
-SPLIT_ORDER = ("train", "validation", "test")
 SHARD_RE = re.compile(r"^(?P<split>\w+(?:\.\w+)*)-(?P<i>\d{5})-of-(?P<n>\d{5})\.parquet$")
 FORMAT = "gearbox-datagen/2"  # 2: snr_db and fault_visibility columns
 
@@ -443,7 +443,7 @@ def write_shard(path_or_uri, rows: list[dict], schema: pa.Schema, *, row_group_b
 
 
 def _split_key(split: str):
-    return (SPLIT_ORDER.index(split), "") if split in SPLIT_ORDER else (len(SPLIT_ORDER), split)
+    return (SPLITS.index(split), "") if split in SPLITS else (len(SPLITS), split)
 
 
 def _scan_shards(fs, root) -> tuple[list[dict], list[str]]:

@@ -16,6 +16,8 @@ FAULT_TYPES = (
 BEARING_FAULTS = FAULT_TYPES[1:4]
 GEAR_FAULTS = FAULT_TYPES[4:]
 EXTENTS = ("localized", "extended")
+FIDELITIES = ("lpm", "cms")  # lumped-parameter model; finite-element casing and shafts (datagen.sim.cms)
+VIRTUAL_SENSORS = ("recovery", "impulse_response")  # cms: Approach A (recovered), B (impulse responses)
 
 
 @dataclass(frozen=True)

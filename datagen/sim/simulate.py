@@ -33,8 +33,8 @@ from ..fe.frf import force_response
 from .cms import cms_model
 from .lpm import rotor_lines
 from .recording import Recording
-from .scenario import (BEARING_FAULTS, FAULT_TYPES, GEAR_FAULTS, BearingFault, GearFault, LoadProfile, Scenario,
-                       SpeedProfile)
+from .scenario import (BEARING_FAULTS, FAULT_TYPES, FIDELITIES, GEAR_FAULTS, VIRTUAL_SENSORS, BearingFault, GearFault,
+                       LoadProfile, Scenario, SpeedProfile)
 from .statics import OperatingPoint, operating_point
 from .timing import SpeedProfiles
 from ..units import parse_quantity
@@ -63,8 +63,6 @@ class Settings:
     virtual_sensor: str = "recovery"  # cms: "recovery" (Approach A) or "impulse_response" (Approach B)
 
 
-FIDELITIES = ("lpm", "cms")
-VIRTUAL_SENSORS = ("recovery", "impulse_response")
 _PAD = 256  # output samples simulated beyond both ends for the filter edges
 _SURFACE_POINTS = 8192  # race surface table per turn
 _WANDER_TURNS = 4.0  # correlation time of a ball defect's latitude, in spin turns

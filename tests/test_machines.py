@@ -214,7 +214,7 @@ def test_yaml_problems_are_all_reported_at_once(tmp_path):
         "shafts.input.length: a physical quantity needs {value, unit, source}",
         "gears.pinion.material: unknown material 'bronze'; materials: steel",
         "gears.wheel.face_width: a value is {value, unit, source}; missing source",
-        "bearings.input_de.balls: unknown key; valid: shaft, position, n_balls",
+        "bearings.input_de.balls: unknown key; did you mean 'n_balls'? (valid: shaft, position, n_balls",
         "bearings.input_de.ball_diameter: unknown unit 'mmm'; known: m, mm",
         "operating.speed_hz: missing",
     ]
@@ -226,8 +226,20 @@ def test_yaml_problems_are_all_reported_at_once(tmp_path):
 def test_safe_load_refuses_python_tags(tmp_path):
     path = tmp_path / "evil.yaml"
     path.write_text("name: !!python/object/apply:os.system ['echo hacked']\n", encoding="utf-8")
-    with pytest.raises(MachineError, match="invalid YAML"):
+    with pytest.raises(MachineError, match="only plain YAML data is allowed"):
         load_machine(str(path))
+
+
+def test_a_key_given_twice_in_a_preset_is_refused(tmp_path):
+    """Presets were read by yaml.safe_load, which keeps the last of two equal keys: a copied block
+    with one value changed silently won. Manifests and presets share one loader now."""
+    text = (PRESET_DIR / "unsw_spur_gearbox.yaml").read_text(encoding="utf-8")
+    path = tmp_path / "twice.yaml"
+    path.write_text(text.replace("gears:\n", "gears:\n  wheel: {}\n", 1), encoding="utf-8")
+    with pytest.raises(MachineError, match="found duplicate key 'wheel' at line"):
+        load_machine(str(path))
+    path.write_text(text, encoding="utf-8")
+    assert load_machine(str(path)) == load_machine("unsw_spur_gearbox")  # anchors and merge keys still work
 
 
 def test_unknown_preset_and_missing_file(tmp_path):

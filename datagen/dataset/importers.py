@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..inputs import YAMLProblem, read_yaml
 from . import storage
 
 FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".wav": "wav", ".npy": "npy", ".npz": "npz"}
@@ -78,9 +79,10 @@ def read_listing(path, defaults: Source) -> list[Source]:
     if not path.is_file():
         raise ValueError(f"{path}: no such listing")
     if path.suffix.lower() in (".yaml", ".yml"):
-        import yaml
-
-        items = yaml.safe_load(path.read_text())
+        try:
+            items = read_yaml(path.read_text())
+        except YAMLProblem as e:
+            raise ValueError(f"{path}: {e}") from None
         if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
             raise ValueError(f"{path}: expected a YAML list of mappings (file, label, ...)")
     else:

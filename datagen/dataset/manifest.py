@@ -137,8 +137,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from ..inputs import Problems, YAMLProblem, did_you_mean, read_yaml as _read_yaml, report, unknown_key
 from ..machines.load import MachineError, describe_machine, load_machine
 from ..machines.schema import machine_to_dict
 from ..sim import bearing as brg
@@ -170,8 +170,7 @@ class ManifestError(ValueError):
     def __init__(self, problems, source: str = "manifest"):
         self.problems = list(problems)
         self.source = source
-        n = len(self.problems)
-        super().__init__(f"{source}: {n} problem{'s' * (n != 1)}:\n  " + "\n  ".join(self.problems))
+        super().__init__(report(source, self.problems))
 
 
 # --------------------------------------------------------------------------------- field tables
@@ -558,46 +557,12 @@ def manifest_hash(manifest: Manifest) -> str:
 # ----------------------------------------------------------------------------------------- YAML
 
 
-class _SafeUniqueLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` (no Python-object tags) that refuses a key given twice in one mapping."""
-
-
-def _construct_mapping(loader, node, deep=False):
-    seen = set()
-    for key_node, _ in node.value:
-        if key_node.tag == "tag:yaml.org,2002:merge":
-            continue
-        key = loader.construct_object(key_node, deep=True)
-        try:
-            if key in seen:
-                raise yaml.constructor.ConstructorError("while constructing a mapping", node.start_mark,
-                                                        f"found duplicate key {key!r}", key_node.start_mark)
-            seen.add(key)
-        except TypeError:
-            pass
-    loader.flatten_mapping(node)
-    return yaml.SafeLoader.construct_mapping(loader, node, deep)
-
-
-_SafeUniqueLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
 def read_yaml(text: str, source: str = "manifest"):
     """Parse YAML text safely; ManifestError on invalid YAML, unsafe tags or duplicate keys."""
     try:
-        return yaml.load(text, Loader=_SafeUniqueLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.constructor.ConstructorError as e:
-        raise ManifestError([f"(yaml): {_yaml_message(e)} (only plain YAML data is allowed; a manifest cannot "
-                             f"build Python objects)" if "python" in str(e) else f"(yaml): {_yaml_message(e)}"],
-                            source) from None
-    except yaml.YAMLError as e:
-        raise ManifestError([f"(yaml): not valid YAML: {_yaml_message(e)}"], source) from None
-
-
-def _yaml_message(e: yaml.YAMLError) -> str:
-    problem = getattr(e, "problem", None) or str(e)
-    mark = getattr(e, "problem_mark", None)
-    return f"{problem} at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else problem
+        return _read_yaml(text)
+    except YAMLProblem as e:
+        raise ManifestError([f"(yaml): {e}"], source) from None
 
 
 # ----------------------------------------------------------------------------------------- public
@@ -635,12 +600,6 @@ def _type(v) -> str:
             dict: "a mapping"}.get(type(v), type(v).__name__)
 
 
-def _suggest(key, valid) -> str:
-    close = difflib.get_close_matches(str(key), [str(v) for v in valid], n=1, cutoff=0.6)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    return f"unknown key{hint} (valid: {', '.join(map(str, valid))})"
-
-
 def _num(v, unit: str = "") -> str:
     text = format(v, "g") if isinstance(v, float) else str(v)
     return f"{text} {unit}" if unit else text
@@ -656,7 +615,7 @@ INVALID = _Invalid()
 class _Parser:
     def __init__(self, data: dict, source: str, base_dir: Path):
         self.data, self.source, self.base_dir = data, source, base_dir
-        self.problems: list[str] = []
+        self.problems = Problems()
         self.machine = None
         self.leaves: dict[str, tuple] = {}  # machine path -> (SI value, SI unit)
         self.machine_path, self.extra = None, {}
@@ -665,7 +624,7 @@ class _Parser:
     # ---------------------------------------------------------------- helpers
 
     def problem(self, path: str, reason: str) -> None:
-        self.problems.append(f"{path}: {reason}")
+        self.problems.add(path, reason)
 
     def mapping(self, node, path: str, keys, required=()) -> dict | None:
         """``node`` as a dict with only ``keys`` (unknown ones reported with a suggestion)."""
@@ -676,7 +635,7 @@ class _Parser:
             if not isinstance(k, str):
                 self.problem(f"{path}.{k}" if path else str(k), f"keys must be strings, got {_type(k)} {k!r}")
             elif k not in keys:
-                self.problem(f"{path}.{k}" if path else k, _suggest(k, keys))
+                self.problem(f"{path}.{k}" if path else k, unknown_key(k, keys))
         for k in required:
             if k not in node:
                 self.problem(f"{path}.{k}" if path else k, "missing (required)")
@@ -749,13 +708,13 @@ class _Parser:
         others = [k for k in node if k not in kinds and not (k == "weights" and "choice" in kinds)]
         if not kinds:
             key = next(iter(node), "")
-            self.problem(path, f"unknown distribution {key!r}" + _suggest(key, valid).replace("unknown key", ""))
+            self.problem(path, f"unknown distribution {key!r}; {did_you_mean(key, valid)}(valid: {', '.join(valid)})")
             return INVALID
         if len(kinds) > 1:
             self.problem(path, f"give one distribution, got {', '.join(kinds)}")
             return INVALID
         for k in others:
-            self.problem(f"{path}.{k}", _suggest(k, ("weights",) if kinds[0] == "choice" else (kinds[0],)))
+            self.problem(f"{path}.{k}", unknown_key(k, ("weights",) if kinds[0] == "choice" else (kinds[0],)))
         if others:
             return INVALID
         kind = kinds[0]
@@ -1059,10 +1018,8 @@ class _Parser:
                 good = []
                 for j, s in enumerate(raw):
                     if s not in names:
-                        close = difflib.get_close_matches(str(s), names, 1, 0.6)
-                        hint = f"did you mean {close[0]!r}? " if close else ""
                         self.problem(f"signal.sensors[{j}]", f"{s!r} is not a sensor of {self.machine.name}; "
-                                                             f"{hint}(sensors: {', '.join(names)})")
+                                                             f"{did_you_mean(s, names)}(sensors: {', '.join(names)})")
                     elif s in good:
                         self.problem(f"signal.sensors[{j}]", f"{s!r} is listed twice")
                     else:
@@ -1289,7 +1246,7 @@ class _Parser:
                     if has_list and k in FAULT_KEYS:
                         self.problem(f"{path}.{k}", "with a faults list, give the fault fields in each fault")
                     else:
-                        self.problem(f"{path}.{k}", _suggest(k, keys))
+                        self.problem(f"{path}.{k}", unknown_key(k, keys))
             name = self.string(raw.get("name"), f"{path}.name", r"[A-Za-z0-9_.\-]+", "a class name") if (
                 "name" in raw) else INVALID
             if "name" not in raw:
@@ -1312,7 +1269,7 @@ class _Parser:
                             continue
                         for k in f:
                             if k not in FAULT_KEYS:
-                                self.problem(f"{path}.faults[{i}].{k}", _suggest(k, FAULT_KEYS))
+                                self.problem(f"{path}.faults[{i}].{k}", unknown_key(k, FAULT_KEYS))
                         if f.get("type") == "healthy":
                             self.problem(f"{path}.faults[{i}].type", "healthy is not a fault; give an empty "
                                                                       "faults list or type: healthy on the class")
@@ -1368,9 +1325,8 @@ class _Parser:
             self.problem(f"{path}.type", f"missing: one of {', '.join(FAULT_TYPES[1:])}")
             return None
         if ftype not in FAULT_TYPES:
-            close = difflib.get_close_matches(str(ftype), FAULT_TYPES, 1, 0.6)
-            hint = f"did you mean {close[0]!r}? " if close else ""
-            self.problem(f"{path}.type", f"unknown fault type {ftype!r}; {hint}(valid: {', '.join(FAULT_TYPES)})")
+            self.problem(f"{path}.type", f"unknown fault type {ftype!r}; {did_you_mean(ftype, FAULT_TYPES)}"
+                                         f"(valid: {', '.join(FAULT_TYPES)})")
             return None
         extent = raw.get("extent", "localized")
         if extent not in EXTENTS:
@@ -1624,10 +1580,8 @@ class _Parser:
                 fld = h["field"]
                 ok = True
                 if fld not in HELD_OUT_FIELDS:
-                    close = difflib.get_close_matches(str(fld), HELD_OUT_FIELDS, 1, 0.6)
-                    hint = f"did you mean {close[0]!r}? " if close else ""
-                    self.problem(f"{here}.field",
-                                 f"cannot hold out {fld!r}; {hint}(fields: {', '.join(HELD_OUT_FIELDS)})")
+                    self.problem(f"{here}.field", f"cannot hold out {fld!r}; {did_you_mean(fld, HELD_OUT_FIELDS)}"
+                                                  f"(fields: {', '.join(HELD_OUT_FIELDS)})")
                     ok = False
                 split = h.get("split", "test")
                 if split not in SPLITS[1:]:

@@ -18,8 +18,7 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import NamedTuple
 
-import yaml
-
+from ..inputs import Problems, YAMLProblem, did_you_mean, read_yaml, report, unknown_key
 from ..units import SI_UNITS, ValueProblem, as_number, parse_quantity, to_si, unit_factor
 from .rules import SPEC, gear_problems, rule_problem
 from .schema import Machine, Material
@@ -82,12 +81,12 @@ class _Override(NamedTuple):
 @dataclasses.dataclass
 class _Context:
     raw_materials: dict
-    problems: list[str] = dataclasses.field(default_factory=list)
+    problems: Problems = dataclasses.field(default_factory=lambda: Problems("machine"))
     sources: dict[str, str] = dataclasses.field(default_factory=dict)
     materials: dict[str, object] = dataclasses.field(default_factory=dict)
 
     def problem(self, path: str, reason: str) -> None:
-        self.problems.append(f"{path or 'machine'}: {reason}")
+        self.problems.add(path, reason)
 
 
 class _Shape(NamedTuple):
@@ -115,10 +114,9 @@ def _build_and_check(label: str, raw: dict, overrides=()) -> tuple[Machine, dict
     ctx.materials = {name: _record(Material, m, f"materials.{name}", ctx) for name, m in ctx.raw_materials.items()}
     machine = _record(Machine, raw, "", ctx)
     if not ctx.problems:
-        ctx.problems = [p for check in _CHECKS for p in check(machine)]
+        ctx.problems.extend(p for check in _CHECKS for p in check(machine))
     if ctx.problems:
-        n = len(ctx.problems)
-        raise MachineError(f"{label}: {n} problem{'s' * (n > 1)}:\n  " + "\n  ".join(ctx.problems))
+        raise MachineError(report(label, ctx.problems))
     return machine, ctx.sources
 
 
@@ -140,8 +138,8 @@ def _read_yaml(name_or_path: str) -> dict:
         raw = _parse_yaml(str(path), path.stat().st_mtime_ns)
     except OSError as e:
         raise MachineError(f"cannot read machine file {path}: {e.strerror}") from e
-    except yaml.YAMLError as e:
-        raise MachineError(f"{path}: invalid YAML: {e}") from e
+    except YAMLProblem as e:
+        raise MachineError(f"{path}: {e}") from None
     if not isinstance(raw, dict):
         raise MachineError(f"{path}: expected a mapping at the top level")
     return _unshare(raw)
@@ -151,7 +149,7 @@ def _read_yaml(name_or_path: str) -> dict:
 def _parse_yaml(path: str, mtime_ns: int):
     """Parsed once per file version: a dataset build loads the same preset for every sample.
     Callers get a copy (:func:`_unshare`)."""
-    return yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    return read_yaml(Path(path).read_text(encoding="utf-8"))
 
 
 def _unshare(node):
@@ -203,7 +201,7 @@ def _record(cls: type, node, path: str, ctx: _Context):
         return _INVALID
     for key in node:
         if key not in hints:
-            ctx.problem(_join(path, key), f"unknown key; valid: {', '.join(hints)}")
+            ctx.problem(_join(path, key), unknown_key(key, list(hints)))
     values, spec = {}, SPEC.get(cls, {})
     for f in dataclasses.fields(cls):
         if f.name in node:
@@ -363,7 +361,8 @@ def _apply_override(raw: dict, key: str, value, ctx: _Context) -> None:
             child_hint = shape.type
             slot = int(part) if shape.kind == "list" and part in valid else part
         if part not in valid or child_hint is None:
-            ctx.problem(path, f"unknown key {part!r} in override {key!r}; valid: {', '.join(valid) or 'none'}")
+            ctx.problem(path, f"unknown key {part!r} in override {key!r}; {did_you_mean(part, valid)}"
+                              f"(valid: {', '.join(valid) or 'none'})")
             return
         path = _join(path, part)
         child_shape = _shape(child_hint)

@@ -151,6 +151,14 @@ def bandpass(signal, fs, band, order=4):
     The filter is designed in second-order sections and applied forward and
     backward (``scipy.signal.sosfiltfilt``), so the phase is zero and the
     magnitude response is :math:`|H(f)|^2`, with -6 dB at the band edges.
+
+    Examples
+    --------
+    >>> fs = 20_000.0
+    >>> t = np.arange(20_000) / fs
+    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
+    >>> round(float(np.std(bandpass(x, fs, (2500, 3500)))), 3)
+    0.866
     """
     f_lo, f_hi = band
     if not 0 < f_lo < f_hi < fs / 2:
@@ -195,6 +203,15 @@ def envelope(signal, fs, band=None, squared=True, order=4):
     ----------
     .. [1] Randall, R.B., Antoni, J., "Rolling element bearing diagnostics -
            A tutorial", Mech. Syst. Signal Process. 25(2), 485-520, 2011.
+
+    Examples
+    --------
+    >>> fs = 20_000.0
+    >>> t = np.arange(20_000) / fs
+    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
+    >>> e = envelope(x, fs, (2500, 3500), squared=False)[5000:15000]
+    >>> round(float(e.max()), 2), round(float(e.min()), 2)
+    (2.0, 0.0)
     """
     x = np.asarray(signal, dtype=float)
     if band is not None:
@@ -255,6 +272,15 @@ def envelope_spectrum(signal, fs, band=None, squared=True, order=4, window=None)
            A tutorial", Mech. Syst. Signal Process. 25(2), 485-520, 2011.
     .. [2] Randall, R.B., "Modern envelope analysis for bearing diagnostics",
            COMADEM 2015.
+
+    Examples
+    --------
+    >>> fs = 20_000.0
+    >>> t = np.arange(20_000) / fs
+    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
+    >>> freqs, amplitude = envelope_spectrum(x, fs, (2500, 3500))
+    >>> dominant_line(freqs, amplitude, 50, 150)
+    100.0
     """
     env = envelope(signal, fs, band=band, squared=squared, order=order)
     n = env.size
@@ -297,6 +323,15 @@ def band_amplitude(freqs, spectrum, f0, rel_tol=0.02):
         :math:`\max\{A(f) : |f - f_0| \le \max(\epsilon f_0, \Delta f/2)\}`,
         with :math:`\epsilon` = `rel_tol` and :math:`\Delta f` the bin width;
         the floor of half a bin guarantees that the nearest bin is searched.
+
+    Examples
+    --------
+    >>> fs = 20_000.0
+    >>> t = np.arange(20_000) / fs
+    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
+    >>> freqs, amplitude = envelope_spectrum(x, fs, (2500, 3500))
+    >>> round(band_amplitude(freqs, amplitude, 101.0), 3)  # within 2 % of 101 Hz
+    1.998
     """
     half = max(rel_tol * f0, 0.5 * _bin_width(freqs))
     return float(spectrum[_max_in(freqs, spectrum, f0 - half, f0 + half)])
@@ -321,6 +356,15 @@ def fault_band_amplitudes(freqs, spectrum, f0, n_harmonics=3, rel_tol=0.02):
     -------
     ndarray, shape (n_harmonics,)
         ``band_amplitude(freqs, spectrum, h*f0, rel_tol)`` for h = 1..H.
+
+    Examples
+    --------
+    >>> fs = 20_000.0
+    >>> t = np.arange(20_000) / fs
+    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
+    >>> freqs, amplitude = envelope_spectrum(x, fs, (2500, 3500))
+    >>> fault_band_amplitudes(freqs, amplitude, 100.0, n_harmonics=2).round(3)
+    array([1.998, 0.497])
     """
     return np.array(
         [band_amplitude(freqs, spectrum, h * f0, rel_tol) for h in range(1, n_harmonics + 1)]
@@ -341,6 +385,15 @@ def dominant_line(freqs, spectrum, f_lo, f_hi):
     -------
     float
         Frequency (Hz) of the maximum, quantised to the bin grid.
+
+    Examples
+    --------
+    >>> fs = 20_000.0
+    >>> t = np.arange(20_000) / fs
+    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
+    >>> freqs, amplitude = envelope_spectrum(x, fs, (2500, 3500))
+    >>> dominant_line(freqs, amplitude, 50, 150)
+    100.0
     """
     return float(freqs[_max_in(freqs, spectrum, f_lo, f_hi)])
 
@@ -388,6 +441,16 @@ def sideband_ratio(freqs, spectrum, f0, fm, order=1, rel_tol=0.02, floor_halfwid
     The median is robust to the few lines inside the floor window. A ratio
     near 1-3 means no sideband above the noise; a clear sideband gives
     ratios well above that.
+
+    Examples
+    --------
+    >>> fs, rng = 20_000.0, np.random.default_rng(0)
+    >>> t = np.arange(20_000) / fs
+    >>> y = (1 + 0.5 * np.cos(2 * np.pi * 10 * t)) * np.sin(2 * np.pi * 100 * t) + 0.01 * rng.normal(size=t.size)
+    >>> freqs, amplitude = np.fft.rfftfreq(y.size, 1 / fs), 2 * np.abs(np.fft.rfft(y)) / y.size
+    >>> sb = sideband_ratio(freqs, amplitude, 100.0, 10.0)
+    >>> sb.carrier, sb.lower > 10, sb.upper > 10
+    (100.0, True, True)
     """
     df = _bin_width(freqs)
     half_c = max(min(rel_tol * f0, 0.5 * fm), 0.5 * df)

@@ -3,18 +3,44 @@ r"""Gear diagnostics: time-synchronous averaging and the classical gear conditio
 Conventions (the recommendations of the project's indicator notes, section 9)
 ------------------------------------------------------------------------------
 * Everything downstream of :func:`tsa` works in the order domain on exactly one revolution of the
-  gear's shaft: bin :math:`k` of the :math:`N`-point DFT of the average is shaft order :math:`k`, so
-  every shaft and mesh harmonic sits on a bin and removing a component means zeroing its bin (an
-  ideal, zero-phase, leakage-free filter; never a causal IIR filter on one revolution).
-* Decomposition defaults are MATLAB's: ``n_harmonics = 2`` for the shaft order and for each mesh
-  order, ``n_sidebands = 1`` for the difference signal. With :math:`Z` teeth, :math:`H` harmonics
-  and :math:`S` sidebands: regular = shaft orders :math:`1..H` and mesh orders :math:`hZ`,
-  :math:`h = 1..H`; residual = TSA minus its mean minus the regular signal; difference = residual
-  without the orders :math:`hZ \pm s`, :math:`s = 1..S`.
+  gear's shaft: bin :math:`k` of the :math:`N`-point DFT :math:`X_k` of the average is shaft order
+  :math:`k`, so every shaft and mesh harmonic sits on a bin and removing a component means zeroing
+  its bin (an ideal, zero-phase, leakage-free filter; never a causal IIR filter on one revolution).
+* The decompositions and indicators take the same arguments: ``tsa``, a one-revolution average of
+  :math:`N` points; ``n_teeth``, the number of teeth :math:`Z` of the gear (its mesh order);
+  ``n_harmonics`` :math:`H` and ``n_sidebands`` :math:`S`. The defaults are MATLAB's: :math:`H = 2`
+  for the shaft order and for each mesh order, :math:`S = 1` for the difference signal. Regular =
+  shaft orders :math:`1..H` and mesh orders :math:`hZ`, :math:`h = 1..H`; residual = TSA minus its
+  mean minus the regular signal; difference = residual without the orders :math:`hZ \pm s`,
+  :math:`s = 1..S`. An order at or above Nyquist (:math:`N/2`) is refused.
 * Moments are population moments (divide by :math:`N`) with the mean removed per record; FM4 is
   the Pearson kurtosis of the difference signal (Gaussian 3, sinusoid 1.5).
 * NA4 and NB4 are stateful accumulators over a chronological run of records; the running average
   of the variances includes the current record.
+
+The examples take one revolution (256 points) of a 32-tooth gear's mesh tone, ``mesh``, and the
+same with a tooth impact, ``impact``.
+
+References
+----------
+Decker, H.J., Handschuh, R.F., Zakrajsek, J.J. (1994). An enhancement to the NA4 gear vibration
+diagnostic parameter. NASA TM-106553.
+Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K. (2000). Review of vibration
+analysis methods for gearbox diagnostics and prognostics. Proc. 54th MFPT Meeting, 623-634.
+Martin, H.R. (1989). Statistical moment analysis as a means of surface damage detection. Proc. 7th
+International Modal Analysis Conference, Las Vegas, 1016-1021.
+McFadden, P.D. (1987). A revised model for the extraction of periodic waveforms by time domain
+averaging. Mech. Syst. Signal Process. 1(1), 83-95.
+Stewart, R.M. (1977). Some useful data analysis techniques for gearbox diagnostics. Univ. of
+Southampton, Report MHM/R/10/77.
+Swansson, N.S. (1980). Application of vibration signal analysis techniques to signal monitoring.
+Conference on Friction and Wear in Engineering, Barton, Australia.
+Vecer, P., Kreidl, M., Smid, R. (2005). Condition indicators for gearbox condition monitoring
+systems. Acta Polytechnica 45(6).
+Zakrajsek, J.J., Townsend, D.P., Decker, H.J. (1993). An analysis of gear fault detection methods as
+applied to pitting fatigue failure data. NASA TM-105950.
+Zakrajsek, J.J., Handschuh, R.F., Decker, H.J. (1994). Application of fault detection techniques to
+spiral bevel gear fatigue data. NASA TM-106467.
 """
 from __future__ import annotations
 
@@ -83,6 +109,11 @@ def tacho_edges(tacho, fs):
     centred on :math:`t_e`, touching at most one sample strictly between the two levels, and
     :math:`\sum (1 - x)` over the low-to-high transition equals :math:`(t_e - t_{n-1}) f_s + 1/2`.
     For a pulse sampled without averaging it locates the edge to within half a sample.
+
+    Examples
+    --------
+    >>> tacho_edges([0, 0, 1, 1, 0, 0, 1], fs=1000.0)
+    array([0.0015, 0.0055])
     """
     x = np.asarray(tacho, dtype=float)
     lo, hi = x.min(initial=0.0), x.max(initial=0.0)
@@ -139,12 +170,18 @@ def tsa(signal, fs, tacho, n_revs=None, samples_per_rev=None, ratio=1.0):
     a fraction of a percent. Averaging :math:`R` revolutions divides the power of
     non-synchronous noise by about :math:`R`.
 
-    References
-    ----------
-    .. [1] McFadden, P.D., "A revised model for the extraction of periodic waveforms by time
-           domain averaging", Mech. Syst. Signal Process. 1(1), 83-95, 1987.
-    .. [2] Lebold, M. et al., "Review of Vibration Analysis Methods for Gearbox Diagnostics and
-           Prognostics", Proc. 54th MFPT Meeting, 2000, pp. 623-634.
+    McFadden (1987); Lebold et al. (2000).
+
+    Examples
+    --------
+    A 10 Hz shaft with a once-per-revolution pulse, and its order 32 recorded at 10 kHz:
+
+    >>> fs = 10_000.0
+    >>> t = np.arange(10_000) / fs
+    >>> tacho = (t * 10 % 1 < 0.01).astype(float)
+    >>> avg = tsa(np.sin(2 * np.pi * 320 * t), fs, tacho)
+    >>> avg.n_revs, avg.speed_hz, avg.signal.size
+    (8, 10.0, 1000)
     """
     x = np.asarray(signal, dtype=float)
     if x.ndim != 1 or np.shape(tacho) != x.shape:
@@ -202,43 +239,16 @@ def _regular_orders(n_teeth, n_harmonics, n_sidebands):
 
 
 def regular(tsa, n_teeth, n_harmonics=2, n_sidebands=0):
-    r"""Regular meshing signal of a one-revolution TSA.
+    r"""Regular meshing signal of a one-revolution TSA: its shaft orders :math:`1..H` and mesh orders
+    :math:`hZ \pm s`, :math:`s = 0..S` (``n_sidebands`` default 0, as MATLAB ``tsaregular``).
 
-    Parameters
-    ----------
-    tsa : array_like
-        One-revolution time-synchronous average of the gear's shaft, :math:`N` points.
-    n_teeth : int
-        Number of teeth :math:`Z` of the gear (its mesh order).
-    n_harmonics : int, optional
-        :math:`H`: shaft orders :math:`1..H` and mesh orders :math:`hZ`, :math:`h = 1..H`, are kept
-        (default 2).
-    n_sidebands : int, optional
-        :math:`S`: also keep the sidebands :math:`hZ \pm s`, :math:`s = 1..S` (default 0, as MATLAB
-        ``tsaregular``).
+    Returns :math:`y = \mathcal{F}^{-1}\{X_k\,[k \in \mathcal{O}]\}`, :math:`N` points, zero mean, with
+    :math:`\mathcal{O}` the kept orders (Stewart 1977; Lebold et al. 2000; Vecer et al. 2005).
 
-    Returns
-    -------
-    ndarray
-        :math:`y`, :math:`N` points, zero mean.
-
-    Notes
-    -----
-    With :math:`X_k` the DFT of the TSA and :math:`\mathcal{O}` the kept orders,
-
-    .. math:: y = \mathcal{F}^{-1}\{X_k\,[k \in \mathcal{O}]\}
-
-    (an exact, zero-phase filter: every order sits on a bin of a one-revolution average).
-
-    References
-    ----------
-    .. [1] Stewart, R.M., "Some useful data analysis techniques for gearbox diagnostics", Univ. of
-           Southampton, Report MHM/R/10/77, 1977.
-    .. [2] Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K., "Review of Vibration
-           Analysis Methods for Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting, 2000,
-           pp. 623-634.
-    .. [3] Vecer, P., Kreidl, M., Smid, R., "Condition Indicators for Gearbox Condition Monitoring
-           Systems", Acta Polytechnica 45(6), 2005.
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> impact = mesh + (np.arange(256) == 96)
+    >>> round(float(np.abs(regular(impact, 32) - mesh).max()), 4)  # the impact's share of orders 1, 2, 32, 64
+    0.0313
     """
     x = np.asarray(tsa, dtype=float)
     return _keep(_spectrum(x, n_teeth, n_harmonics, n_sidebands), _regular_orders(n_teeth, n_harmonics, n_sidebands),
@@ -246,79 +256,34 @@ def regular(tsa, n_teeth, n_harmonics=2, n_sidebands=0):
 
 
 def residual(tsa, n_teeth, n_harmonics=2):
-    r"""Residual signal: the TSA without its mean, the shaft orders and the mesh harmonics.
+    r"""Residual signal :math:`r = \bar{x} - \langle\bar{x}\rangle - y`: the TSA without its mean and the
+    :func:`regular` signal (no sidebands; MATLAB ``tsaresidual``). Higher shaft orders and all sidebands
+    remain. Used by NA4.
 
-    Parameters
-    ----------
-    tsa : array_like
-        One-revolution TSA, :math:`N` points.
-    n_teeth : int
-        Number of teeth :math:`Z`.
-    n_harmonics : int, optional
-        :math:`H` (default 2, MATLAB ``tsaresidual``): shaft orders :math:`1..H` and mesh orders
-        :math:`hZ`, :math:`h = 1..H`, are removed.
+    It is the :func:`difference` signal with ``n_sidebands=0``; some authors also remove the first
+    sidebands and call the result residual, which is the difference signal here.
 
-    Returns
-    -------
-    ndarray
-        :math:`r = \bar{x} - \langle\bar{x}\rangle - y`, with :math:`y` the :func:`regular` signal
-        (no sidebands). Higher shaft orders and all sidebands remain.
-
-    Notes
-    -----
-    Used by NA4. It is the :func:`difference` signal with ``n_sidebands=0``; some authors also
-    remove the first sidebands and call the result residual, which is the difference signal here.
-
-    References
-    ----------
-    .. [1] Stewart, R.M., "Some useful data analysis techniques for gearbox diagnostics", Univ. of
-           Southampton, Report MHM/R/10/77, 1977.
-    .. [2] Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K., "Review of Vibration
-           Analysis Methods for Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting, 2000,
-           pp. 623-634.
-    .. [3] Vecer, P., Kreidl, M., Smid, R., "Condition Indicators for Gearbox Condition Monitoring
-           Systems", Acta Polytechnica 45(6), 2005.
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> float(np.abs(residual(mesh, 32)).max()) < 1e-12
+    True
     """
     return difference(tsa, n_teeth, n_harmonics, n_sidebands=0)
 
 
 def difference(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""Difference signal: the residual without the first sidebands of the mesh harmonics.
+    r"""Difference signal: the residual without the sidebands :math:`hZ \pm s`, :math:`s = 1..S`, of the
+    mesh harmonics (``n_sidebands`` default 1, MATLAB ``tsadifference``).
 
-    Parameters
-    ----------
-    tsa : array_like
-        One-revolution TSA, :math:`N` points.
-    n_teeth : int
-        Number of teeth :math:`Z`.
-    n_harmonics : int, optional
-        :math:`H` (default 2).
-    n_sidebands : int, optional
-        :math:`S` (default 1, MATLAB ``tsadifference``): the orders :math:`hZ \pm s`,
-        :math:`s = 1..S`, :math:`h = 1..H`, are removed as well.
-
-    Returns
-    -------
-    ndarray
-        :math:`d`, :math:`N` points, zero mean.
-
-    Notes
-    -----
     .. math:: d = \mathcal{F}^{-1}\{X_k\,[k \notin \{0\} \cup \{1..H\} \cup
               \{hZ + s : h = 1..H,\ |s| \le S\}]\}
 
-    A localised tooth fault (crack, spall) shows as a short transient in :math:`d` once the
-    regular meshing pattern and its modulation sidebands are gone. Used by FM4, M6A, M8A, ER.
+    A localised tooth fault (crack, spall) shows as a short transient in :math:`d` once the regular
+    meshing pattern and its modulation sidebands are gone. Used by FM4, M6A, M8A, ER.
 
-    References
-    ----------
-    .. [1] Stewart, R.M., "Some useful data analysis techniques for gearbox diagnostics", Univ. of
-           Southampton, Report MHM/R/10/77, 1977.
-    .. [2] Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K., "Review of Vibration
-           Analysis Methods for Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting, 2000,
-           pp. 623-634.
-    .. [3] Vecer, P., Kreidl, M., Smid, R., "Condition Indicators for Gearbox Condition Monitoring
-           Systems", Acta Polytechnica 45(6), 2005.
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> impact = mesh + (np.arange(256) == 96)
+    >>> int(np.argmax(difference(impact, 32)))
+    96
     """
     x = np.asarray(tsa, dtype=float)
     spec = _spectrum(x, n_teeth, n_harmonics, n_sidebands)
@@ -346,23 +311,6 @@ def _central_moments(z):
 def fm0(tsa, n_teeth, n_harmonics=2):
     r"""FM0: peak-to-peak of the TSA over the sum of the mesh harmonic amplitudes (Stewart 1977).
 
-    Parameters
-    ----------
-    tsa : array_like
-        One-revolution TSA, :math:`N` points.
-    n_teeth : int
-        Number of teeth :math:`Z`.
-    n_harmonics : int, optional
-        Mesh harmonics :math:`h = 1..H` in the denominator (default 2, the same :math:`H` as the
-        regular signal).
-
-    Returns
-    -------
-    float
-        Dimensionless FM0.
-
-    Notes
-    -----
     .. math:: \mathrm{FM0} = \frac{\max\bar{x} - \min\bar{x}}{\sum_{h=1}^{H} P_h},
               \qquad P_h = \frac{2\,|X_{hZ}|}{N}
 
@@ -371,15 +319,10 @@ def fm0(tsa, n_teeth, n_harmonics=2):
     when the peak-to-peak grows without the mesh tones (a localised fault) and falls when the mesh
     tones grow (heavy wear).
 
-    References
-    ----------
-    .. [1] Stewart, R.M., "Some useful data analysis techniques for gearbox diagnostics", Univ. of
-           Southampton, Report MHM/R/10/77, 1977.
-    .. [2] Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K., "Review of Vibration
-           Analysis Methods for Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting, 2000,
-           pp. 623-634.
-    .. [3] Vecer, P., Kreidl, M., Smid, R., "Condition Indicators for Gearbox Condition Monitoring
-           Systems", Acta Polytechnica 45(6), 2005.
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> impact = mesh + (np.arange(256) == 96)
+    >>> round(fm0(mesh, 32), 6), round(fm0(impact, 32), 2)
+    (2.0, 2.95)
     """
     x = np.asarray(tsa, dtype=float)
     spec = _spectrum(x, n_teeth, n_harmonics, 0)
@@ -388,146 +331,59 @@ def fm0(tsa, n_teeth, n_harmonics=2):
 
 
 def fm4(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""FM4: normalised kurtosis of the difference signal (Stewart 1977).
+    r"""FM4: normalised kurtosis of the :func:`difference` signal (Stewart 1977): 3 for a Gaussian
+    difference signal, 1.5 for a sinusoid, large for an isolated transient.
 
-    Parameters
-    ----------
-    tsa : array_like
-        One-revolution TSA, :math:`N` points.
-    n_teeth : int
-        Number of teeth :math:`Z`.
-    n_harmonics, n_sidebands : int, optional
-        Decomposition of :func:`difference` (defaults 2 and 1).
-
-    Returns
-    -------
-    float
-        Dimensionless FM4: 3 for a Gaussian difference signal, 1.5 for a sinusoid, large for an
-        isolated transient.
-
-    Notes
-    -----
     .. math:: \mathrm{FM4} = \frac{N\sum_{i=1}^N (d_i - \bar d)^4}{\left[\sum_{i=1}^N (d_i - \bar d)^2\right]^2}
 
-    References
-    ----------
-    .. [1] Stewart, R.M., "Some useful data analysis techniques for gearbox diagnostics", Univ. of
-           Southampton, Report MHM/R/10/77, 1977.
-    .. [2] Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K., "Review of Vibration
-           Analysis Methods for Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting, 2000,
-           pp. 623-634.
-    .. [3] Vecer, P., Kreidl, M., Smid, R., "Condition Indicators for Gearbox Condition Monitoring
-           Systems", Acta Polytechnica 45(6), 2005.
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> impact = mesh + (np.arange(256) == 96)
+    >>> round(fm4(impact, 32))
+    223
     """
     return float(kurtosis(difference(tsa, n_teeth, n_harmonics, n_sidebands)))
 
 
 def m6a(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""M6A: normalised sixth moment of the difference signal (Martin 1989).
+    r"""M6A: normalised sixth moment of the :func:`difference` signal (Martin 1989): 15 for Gaussian,
+    2.5 for a sinusoid; more sensitive than FM4 to a few large peaks.
 
-    Parameters
-    ----------
-    tsa : array_like
-        One-revolution TSA, :math:`N` points.
-    n_teeth : int
-        Number of teeth :math:`Z`.
-    n_harmonics, n_sidebands : int, optional
-        Decomposition of :func:`difference` (defaults 2 and 1).
-
-    Returns
-    -------
-    float
-        Dimensionless M6A: 15 for Gaussian, 2.5 for a sinusoid.
-
-    Notes
-    -----
     .. math:: \mathrm{M6A} = \frac{N^2\sum (d_i - \bar d)^6}{\left[\sum (d_i - \bar d)^2\right]^3}
 
-    More sensitive than FM4 to a few large peaks.
-
-    References
-    ----------
-    .. [1] Martin, H.R., "Statistical moment analysis as a means of surface damage detection",
-           Proc. 7th International Modal Analysis Conference, Las Vegas, 1989, pp. 1016-1021.
-    .. [2] Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K., "Review of Vibration
-           Analysis Methods for Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting, 2000,
-           pp. 623-634.
-    .. [3] Vecer, P., Kreidl, M., Smid, R., "Condition Indicators for Gearbox Condition Monitoring
-           Systems", Acta Polytechnica 45(6), 2005.
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> impact = mesh + (np.arange(256) == 96)
+    >>> m6a(impact, 32) > fm4(impact, 32) ** 2
+    True
     """
     return _moment_ratio(difference(tsa, n_teeth, n_harmonics, n_sidebands), 6)
 
 
 def m8a(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""M8A: normalised eighth moment of the difference signal (Martin 1989).
+    r"""M8A: normalised eighth moment of the :func:`difference` signal (Martin 1989): 105 for Gaussian,
+    4.375 for a sinusoid.
 
-    Parameters
-    ----------
-    tsa : array_like
-        One-revolution TSA, :math:`N` points.
-    n_teeth : int
-        Number of teeth :math:`Z`.
-    n_harmonics, n_sidebands : int, optional
-        Decomposition of :func:`difference` (defaults 2 and 1).
-
-    Returns
-    -------
-    float
-        Dimensionless M8A: 105 for Gaussian, 4.375 for a sinusoid.
-
-    Notes
-    -----
     .. math:: \mathrm{M8A} = \frac{N^3\sum (d_i - \bar d)^8}{\left[\sum (d_i - \bar d)^2\right]^4}
 
     The power of the denominator is :math:`N^3` (some public code uses :math:`N^2`, which divides
     M8A by :math:`N`).
 
-    References
-    ----------
-    .. [1] Martin, H.R., "Statistical moment analysis as a means of surface damage detection",
-           Proc. 7th International Modal Analysis Conference, Las Vegas, 1989, pp. 1016-1021.
-    .. [2] Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K., "Review of Vibration
-           Analysis Methods for Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting, 2000,
-           pp. 623-634.
-    .. [3] Vecer, P., Kreidl, M., Smid, R., "Condition Indicators for Gearbox Condition Monitoring
-           Systems", Acta Polytechnica 45(6), 2005.
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> impact = mesh + (np.arange(256) == 96)
+    >>> m8a(impact, 32) > m6a(impact, 32) > fm4(impact, 32)
+    True
     """
     return _moment_ratio(difference(tsa, n_teeth, n_harmonics, n_sidebands), 8)
 
 
 def er(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""Energy ratio: RMS of the difference signal over RMS of the regular signal (Swansson).
+    r"""Energy ratio :math:`\mathrm{RMS}(d) / \mathrm{RMS}(y)` of the :func:`difference` and the
+    :func:`regular` signal (no sidebands) (Swansson 1980). ER rises for heavy, distributed wear, when
+    energy moves from the regular meshing pattern into the rest of the signal.
 
-    Parameters
-    ----------
-    tsa : array_like
-        One-revolution TSA, :math:`N` points.
-    n_teeth : int
-        Number of teeth :math:`Z`.
-    n_harmonics, n_sidebands : int, optional
-        Decomposition of :func:`regular` (no sidebands) and :func:`difference` (defaults 2, 1).
-
-    Returns
-    -------
-    float
-        Dimensionless ER.
-
-    Notes
-    -----
-    .. math:: \mathrm{ER} = \frac{\mathrm{RMS}(d)}{\mathrm{RMS}(y)}
-
-    ER rises for heavy, distributed wear, when energy moves from the regular meshing pattern into
-    the rest of the signal.
-
-    References
-    ----------
-    .. [1] Swansson, N.S., "Application of vibration signal analysis techniques to signal
-           monitoring", Conference on Friction and Wear in Engineering, Barton, Australia, 1980.
-    .. [2] Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K., "Review of Vibration
-           Analysis Methods for Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting, 2000,
-           pp. 623-634.
-    .. [3] Vecer, P., Kreidl, M., Smid, R., "Condition Indicators for Gearbox Condition Monitoring
-           Systems", Acta Polytechnica 45(6), 2005.
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> impact = mesh + (np.arange(256) == 96)
+    >>> round(er(impact, 32), 3)
+    0.085
     """
     return float(rms(difference(tsa, n_teeth, n_harmonics, n_sidebands)) / rms(regular(tsa, n_teeth, n_harmonics)))
 
@@ -551,6 +407,12 @@ class RunKurtosis:
               \qquad M' = M \text{ (running) or } \min(M, B) \text{ (baseline)}
 
     The first record gives its own kurtosis. :meth:`reset` starts a new run.
+
+    Examples
+    --------
+    >>> run = RunKurtosis()
+    >>> run.update_moments(1.0, 3.0), run.update_moments(3.0, 27.0)  # 27 / ((1 + 3) / 2) ** 2
+    (3.0, 6.75)
     """
 
     def __init__(self, baseline=None):
@@ -617,19 +479,18 @@ class NA4(_TsaRunKurtosis):
     As damage grows, the numerator grows faster than the averaged variance, so NA4 keeps trending
     after the onset of damage instead of re-normalising itself like a plain kurtosis.
 
-    References
-    ----------
-    .. [1] Zakrajsek, J.J., Townsend, D.P., Decker, H.J., "An Analysis of Gear Fault Detection
-           Methods as Applied to Pitting Fatigue Failure Data", NASA TM-105950, 1993.
-    .. [2] Decker, H.J., Handschuh, R.F., Zakrajsek, J.J., "An Enhancement to the NA4 Gear
-           Vibration Diagnostic Parameter", NASA TM-106553, 1994.
-    .. [3] Lebold, M. et al., "Review of Vibration Analysis Methods for Gearbox Diagnostics and
-           Prognostics", Proc. 54th MFPT Meeting, 2000, pp. 623-634.
+    Zakrajsek et al. (1993); Decker et al. (1994); Lebold et al. (2000).
 
     Examples
     --------
-    >>> run = NA4(n_teeth=32)
-    >>> values = [run.update(record) for record in tsas_in_time_order]  # doctest: +SKIP
+    Two healthy records, then two with a tooth impact: NA4 jumps and stays up.
+
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> impact = mesh + (np.arange(256) == 96)
+    >>> run, rng = NA4(n_teeth=32), np.random.default_rng(0)
+    >>> records = [mesh + rng.normal(0, 0.1, 256) + (k >= 2) * (np.arange(256) == 96) for k in range(4)]
+    >>> [round(run.update(record), 1) for record in records]
+    [2.9, 3.9, 21.5, 33.6]
     """
 
     def __init__(self, n_teeth, n_harmonics=2, baseline=None):
@@ -663,12 +524,15 @@ class NB4(_TsaRunKurtosis):
     A localised tooth fault modulates the mesh; the envelope carries that modulation while the
     steady mesh tone only sets its mean, which the central moments remove.
 
-    References
-    ----------
-    .. [1] Zakrajsek, J.J., Handschuh, R.F., Decker, H.J., "Application of Fault Detection
-           Techniques to Spiral Bevel Gear Fatigue Data", NASA TM-106467, 1994.
-    .. [2] Lebold, M. et al., "Review of Vibration Analysis Methods for Gearbox Diagnostics and
-           Prognostics", Proc. 54th MFPT Meeting, 2000, pp. 623-634.
+    Zakrajsek, Handschuh & Decker (1994); Lebold et al. (2000).
+
+    Examples
+    --------
+    >>> run = NB4(n_teeth=32, n_sidebands=3)
+    >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
+    >>> noise = np.random.default_rng(0).normal(0, 0.1, 256)
+    >>> round(run.update(mesh + noise), 1)  # the first record: its envelope's kurtosis
+    2.5
     """
 
     def __init__(self, n_teeth, n_sidebands, baseline=None):

@@ -88,7 +88,11 @@ class MachineInfo(NamedTuple):
 
 
 def indicator_names(info: MachineInfo) -> tuple[str, ...]:
-    """The keys :func:`recording_indicators` returns for a machine, in order."""
+    """The keys :func:`recording_indicators` returns for a machine, in order.
+
+    >>> indicator_names(MachineInfo(n_teeth=32))[:6]
+    ('rms', 'kurtosis', 'crest_factor', 'tsa_rms', 'tsa_kurtosis', 'tsa_crest_factor')
+    """
     return RAW + (GEAR if info.n_teeth else ()) + (BEARING if info.n_balls else ())
 
 
@@ -118,6 +122,16 @@ def recording_indicators(accel, fs, tacho, machine_info: MachineInfo) -> dict[st
     frequencies use the mean tacho speed times ``bearing_ratio``. The demodulation band of the
     squared-envelope spectrum is the band of maximum spectral kurtosis found by the fast kurtogram
     (6 levels, fewer for short records), clipped inside :math:`(0, f_s/2)`.
+
+    Examples
+    --------
+    >>> fs = 20_000.0
+    >>> t = np.arange(20_000) / fs
+    >>> tacho = (t * 10 % 1 < 0.01).astype(float)  # a 10 Hz shaft
+    >>> mesh = np.cos(2 * np.pi * 320 * t) + 0.01 * np.random.default_rng(0).normal(size=t.size)  # its 32 teeth
+    >>> values = recording_indicators(mesh, fs, tacho, MachineInfo(n_teeth=32))
+    >>> round(values["fm0"], 2), round(values["fm4"], 1)  # a mesh tone; Gaussian noise once it is removed
+    (2.01, 3.0)
     """
     x = np.asarray(accel, dtype=float)
     info = machine_info
@@ -184,6 +198,14 @@ def run_indicators(table, baseline=None):
     so the accumulators of :class:`~datagen.diagnostics.gear.RunKurtosis` (shared by
     :class:`~datagen.diagnostics.gear.NA4` and :class:`~datagen.diagnostics.gear.NB4`) runs on the
     stored columns exactly as on the TSAs.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> table = pd.DataFrame({"run_id": ["run-0000"] * 3, "step": [0, 1, 2], "na4": [3.0, 3.0, 9.0],
+    ...                       "nb4": [3.0, 3.0, 3.0], "residual_var": [1.0, 1.0, 2.0], "envelope_var": [1.0] * 3})
+    >>> run_indicators(table)["na4_run"].tolist()
+    [3.0, 3.0, 20.25]
     """
     out = table.copy()
     for name in RUN_INDICATORS:

@@ -67,6 +67,15 @@ def spectral_kurtosis(signal, fs, nperseg=256, noverlap=None, window="hann"):
     .. [2] Antoni, J., Randall, R.B., "The spectral kurtosis: application to
            the vibratory surveillance and diagnostics of rotating machines",
            Mech. Syst. Signal Process. 20, 308-331, 2006.
+
+    Examples
+    --------
+    >>> fs, rng = 20_000.0, np.random.default_rng(0)
+    >>> ring = np.exp(-np.arange(100) / 10) * np.sin(2 * np.pi * 6000 * np.arange(100) / fs)  # a 6 kHz resonance
+    >>> x = rng.normal(0, 0.1, 20_000) + np.convolve(np.arange(20_000) % 1000 == 0, ring)[:20_000]  # struck at 20 Hz
+    >>> freqs, sk = spectral_kurtosis(x, fs)
+    >>> float(freqs[np.argmax(sk)])
+    5937.5
     """
     if noverlap is None:
         noverlap = 3 * nperseg // 4
@@ -193,6 +202,15 @@ def fast_kurtogram(signal, fs, nlevel=6):
     .. [1] Antoni, J., "Fast computation of the kurtogram for the detection
            of transient faults", Mech. Syst. Signal Process. 21(1), 108-124,
            2007.
+
+    Examples
+    --------
+    >>> fs, rng = 20_000.0, np.random.default_rng(0)
+    >>> ring = np.exp(-np.arange(100) / 10) * np.sin(2 * np.pi * 6000 * np.arange(100) / fs)  # a 6 kHz resonance
+    >>> x = rng.normal(0, 0.1, 20_000) + np.convolve(np.arange(20_000) % 1000 == 0, ring)[:20_000]  # struck at 20 Hz
+    >>> kg = fast_kurtogram(x, fs, nlevel=4)
+    >>> round(kg.fc), round(kg.bandwidth)
+    (5833, 1667)
     """
     x = np.asarray(signal, dtype=float)
     if x.ndim != 1:

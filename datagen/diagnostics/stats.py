@@ -38,6 +38,11 @@ def rms(x, axis=-1):
     .. [1] Lewicki, D.G. et al., "Gear Fault Detection Effectiveness as
            Applied to Tooth Surface Pitting Fatigue Damage", ARL-RP-0247,
            2009, Appendix A.
+
+    Examples
+    --------
+    >>> float(rms([1.0, -1.0, 1.0, -1.0]))
+    1.0
     """
     x = np.asarray(x, dtype=float)
     return np.sqrt(np.mean(x * x, axis=axis))
@@ -57,6 +62,11 @@ def peak(x, axis=-1):
     -------
     ndarray or float
         :math:`\max_i |x_i|`, in the unit of `x`.
+
+    Examples
+    --------
+    >>> float(peak([1.0, -3.0, 2.0]))
+    3.0
     """
     return np.max(np.abs(np.asarray(x, dtype=float)), axis=axis)
 
@@ -89,6 +99,11 @@ def crest_factor(x, axis=-1):
     .. [1] Lebold, M. et al., "Review of Vibration Analysis Methods for
            Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting,
            2000, pp. 623-634.
+
+    Examples
+    --------
+    >>> round(float(crest_factor(np.sin(2 * np.pi * np.arange(64) / 64))), 4)  # sqrt(2)
+    1.4142
     """
     return peak(x, axis=axis) / rms(x, axis=axis)
 
@@ -129,6 +144,11 @@ def kurtosis(x, axis=-1):
     .. [2] Lebold, M. et al., "Review of Vibration Analysis Methods for
            Gearbox Diagnostics and Prognostics", Proc. 54th MFPT Meeting,
            2000, pp. 623-634.
+
+    Examples
+    --------
+    >>> round(float(kurtosis(np.sin(2 * np.pi * np.arange(64) / 64))), 3)  # a sinusoid
+    1.5
     """
     x = np.asarray(x, dtype=float)
     dev = x - np.mean(x, axis=axis, keepdims=True)

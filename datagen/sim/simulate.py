@@ -94,6 +94,12 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     below the scenario's (no-load) speed in proportion to the load torque; the labels give that speed.
     Raises ``ValueError`` for a scenario that does not fit the machine and :class:`SimulationError`
     when the integration diverges.
+
+    >>> from datagen import load_machine
+    >>> machine = load_machine("unsw_spur_gearbox")
+    >>> rec = simulate(machine, default_scenario(machine, "bearing_outer_race"), 0.1, seed=1)
+    >>> rec.fs, rec.primary.shape, rec.labels["fault_component"]
+    (48000.0, (4800,), 'output_de/row0')
     """
     with threadpool_limits(1, user_api="blas"):  # one core a recording, and the same bits whatever runs beside it
         return _simulate(machine, scenario, duration_s, seed, settings)
@@ -511,7 +517,13 @@ def default_scenario(machine: Machine, fault_type: str = "healthy", fault_overri
     """The machine's operating point with one fault of ``fault_type`` at a sensible default place: a
     bearing fault on the bearing under the first sensor (else the first bearing), a gear fault on
     tooth 0 of the first mesh's driven gear. ``fault_overrides`` maps fault field names to values
-    (numbers, or strings with units such as ``"2 mm"``)."""
+    (numbers, or strings with units such as ``"2 mm"``).
+
+    >>> from datagen import load_machine
+    >>> fault = default_scenario(load_machine("unsw_spur_gearbox"), "gear_crack", {"severity": 0.3}).faults[0]
+    >>> fault.gear, fault.tooth, fault.severity
+    ('wheel', 0, 0.3)
+    """
     op = machine.operating
     speed, load = SpeedProfile(op.speed_hz), LoadProfile(op.load_nm)
     overrides = dict(fault_overrides or {})

@@ -1,0 +1,29 @@
+"""The examples in the docstrings run, as scipy.signal's and scikit-fem's do; every public function
+and class of datagen.diagnostics, and datagen.simulate and datagen.default_scenario, has one."""
+import doctest
+import importlib
+import inspect
+import pkgutil
+
+import pytest
+
+import datagen
+import datagen.diagnostics
+from datagen.sim import simulate
+
+MODULES = sorted(m.name for m in pkgutil.walk_packages(datagen.__path__, "datagen."))
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_examples_run(name):
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS, report=False)
+    assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed (pytest --doctest-modules shows them)"
+
+
+PUBLIC = [getattr(datagen.diagnostics, n) for n in datagen.diagnostics.__all__
+          if inspect.isfunction(getattr(datagen.diagnostics, n)) or n in ("NA4", "NB4", "RunKurtosis")]
+
+
+@pytest.mark.parametrize("obj", [*PUBLIC, simulate.simulate, simulate.default_scenario], ids=lambda o: o.__name__)
+def test_public_functions_have_an_example(obj):
+    assert ">>> " in (obj.__doc__ or ""), f"{obj.__module__}.{obj.__name__} has no example"

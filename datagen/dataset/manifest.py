@@ -64,19 +64,21 @@ hi]}``, ``{truncated_normal: {mean, std, low, high}}`` (low/high optional), ``{c
 [...]}`` and ``{grid: [...]}`` (cycled over the samples of each class so each value appears equally
 often; several grids in a class form a Cartesian product, the first listed varying fastest; choose
 counts that are multiples of the product). Integer and name fields (``row``, ``tooth``, ``bearing``)
-take fixed, choice or grid. Every value a distribution can produce is range-checked.
+take fixed, choice or grid. Every value a distribution can produce is range-checked; fault fields by
+the simulator's own rules (``fault_problems`` of :mod:`datagen.sim.bearing` and
+:mod:`datagen.sim.gear_mesh`) on the fault at the low and at the high end of every distribution.
 
 Fault fields. Bearing faults (``bearing_outer_race``, ``bearing_inner_race``, ``bearing_ball``):
 ``bearing``, ``row``, ``ball`` (ball faults), ``extent`` (``localized`` | ``extended``, race faults),
 ``size_mm`` (localized: spall length along the surface), ``depth_mm``, ``angle_deg`` (race faults:
 centre from the centre of the load zone), ``entry``/``exit`` (ramp fractions), ``arc_deg`` and
 ``roughness_um`` (extended). Gear faults (``gear_crack``, ``gear_spall``, ``gear_chipped_tooth``,
-``gear_missing_tooth``): ``gear``, ``tooth``, ``n_teeth``, ``severity`` (not for a missing tooth),
-``crack_depth_mm`` and ``crack_angle_deg`` (crack by the potential-energy method instead of
-``severity``), ``spall_length_mm``, ``spall_position``, ``spall_depth_um``. Defaults are those of
-:func:`datagen.sim.simulate.default_scenario`: a bearing fault on the bearing under the primary sensor,
-a gear fault on tooth 0 of the first mesh's driven gear; an extended race fault is a rough eighth of
-the race, 5 um deep.
+``gear_missing_tooth``): ``gear``, ``tooth``, ``n_teeth`` (adjacent faulty teeth, at most all but one),
+``severity`` (not for a missing tooth), ``crack_depth_mm`` and ``crack_angle_deg`` (crack by the
+potential-energy method instead of ``severity``), ``spall_length_mm``, ``spall_position``,
+``spall_depth_um``. Defaults are those of :func:`datagen.sim.simulate.default_scenario`: a bearing
+fault on the bearing under the primary sensor, a gear fault on tooth 0 of the first mesh's driven gear;
+an extended race fault is a rough eighth of the race, 5 um deep.
 
 ``randomize`` maps a dotted machine path (``*`` matches one level, each match drawn independently) to
 ``{relative: r}`` (uniform within +-r of the nominal value), ``{scale: <distribution>}`` (nominal

@@ -64,7 +64,9 @@ hi]}``, ``{truncated_normal: {mean, std, low, high}}`` (low/high optional), ``{c
 [...]}`` and ``{grid: [...]}`` (cycled over the samples of each class so each value appears equally
 often; several grids in a class form a Cartesian product, the first listed varying fastest; choose
 counts that are multiples of the product). Integer and name fields (``row``, ``tooth``, ``bearing``)
-take fixed, choice or grid. Every value a distribution can produce is range-checked.
+take fixed, choice or grid. Every value a distribution can produce is range-checked; fault fields by
+the simulator's own rules (``fault_problems`` of :mod:`datagen.sim.bearing` and
+:mod:`datagen.sim.gear_mesh`) on the fault at the low and at the high end of every distribution.
 
 Fault fields. Bearing faults (``bearing_outer_race``, ``bearing_inner_race``, ``bearing_ball``):
 ``bearing``, ``row``, ``ball`` (ball faults), ``extent`` (``localized`` | ``extended``, race faults),
@@ -73,12 +75,12 @@ share of the contact it covers loses support; default: a race defect spans the c
 defect is as wide as long), ``depth_mm``, ``angle_deg`` (race faults:
 centre from the centre of the load zone), ``entry``/``exit`` (ramp fractions), ``arc_deg`` and
 ``roughness_um`` (extended). Gear faults (``gear_crack``, ``gear_spall``, ``gear_chipped_tooth``,
-``gear_missing_tooth``): ``gear``, ``tooth``, ``n_teeth``, ``severity`` (not for a missing tooth),
-``crack_depth_mm`` and ``crack_angle_deg`` (crack by the potential-energy method instead of
-``severity``), ``spall_length_mm``, ``spall_position``, ``spall_depth_um``. Defaults are those of
-:func:`datagen.sim.simulate.default_scenario`: a bearing fault on the bearing under the primary sensor,
-a gear fault on tooth 0 of the first mesh's driven gear; an extended race fault is a rough eighth of
-the race, 5 um deep.
+``gear_missing_tooth``): ``gear``, ``tooth``, ``n_teeth`` (adjacent faulty teeth, at most all but one),
+``severity`` (not for a missing tooth), ``crack_depth_mm`` and ``crack_angle_deg`` (crack by the
+potential-energy method instead of ``severity``), ``spall_length_mm``, ``spall_position``,
+``spall_depth_um``. Defaults are those of :func:`datagen.sim.simulate.default_scenario`: a bearing
+fault on the bearing under the primary sensor, a gear fault on tooth 0 of the first mesh's driven gear;
+an extended race fault is a rough eighth of the race, 5 um deep.
 
 ``randomize`` maps a dotted machine path (``*`` matches one level, each match drawn independently) to
 ``{relative: r}`` (uniform within +-r of the nominal value), ``{scale: <distribution>}`` (nominal
@@ -139,17 +141,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from ..machines.load import MachineError, SI_UNITS, describe_machine, load_machine, machine_to_dict, parse_quantity
+from ..inputs import Problems, YAMLProblem, did_you_mean, read_yaml as _read_yaml, report, unknown_key
+from ..machines.load import MachineError, describe_machine, load_machine
+from ..machines.schema import machine_to_dict
 from ..sim import bearing as brg
-from ..sim.scenario import BEARING_FAULTS, EXTENTS, FAULT_TYPES, BearingFault, GearFault
+from ..sim.gear_mesh import fault_problems as gear_fault_problems
+from ..sim.scenario import BEARING_FAULTS, EXTENTS, FAULT_TYPES, FIDELITIES, VIRTUAL_SENSORS, BearingFault, GearFault
+from ..units import dimension_of, parse_quantity
+from .spec import SPLITS
 from .sampling import Choice, Distribution, Fixed, Grid, LogUniform, Scaled, TruncatedNormal, Uniform
 
 SCHEMA_VERSION = 1
-SPLITS = ("train", "val", "test")
-FIDELITIES = ("lpm", "cms")
-VIRTUAL_SENSORS = ("recovery", "impulse_response")
 DISTRIBUTIONS = ("fixed", "uniform", "log_uniform", "truncated_normal", "choice", "grid")
 DEG = math.pi / 180.0
 
@@ -171,8 +174,7 @@ class ManifestError(ValueError):
     def __init__(self, problems, source: str = "manifest"):
         self.problems = list(problems)
         self.source = source
-        n = len(self.problems)
-        super().__init__(f"{source}: {n} problem{'s' * (n != 1)}:\n  " + "\n  ".join(self.problems))
+        super().__init__(report(source, self.problems))
 
 
 # --------------------------------------------------------------------------------- field tables
@@ -181,7 +183,7 @@ class ManifestError(ValueError):
 @dataclass(frozen=True)
 class FieldType:
     """How a manifest value is read: ``kind`` float | int | name; ``dimension`` of unit strings
-    (a key of machines.load.UNITS_BY_DIMENSION); ``factor`` from the manifest unit to SI."""
+    (a key of datagen.units.UNITS_BY_DIMENSION); ``factor`` from the manifest unit to SI."""
 
     kind: str = "float"
     dimension: str | None = "dimensionless"
@@ -215,6 +217,7 @@ GEAR_FIELDS = {
     "spall_depth_um": ("spall_depth", UM),
 }
 FAULT_KEYS = ("type", "extent", *BEARING_FIELDS, *GEAR_FIELDS)
+_FIELD_OF = {attr: name for name, (attr, _) in {**BEARING_FIELDS, **GEAR_FIELDS}.items()}  # attribute -> field
 
 
 def applicable_fields(fault_type: str, extent: str) -> tuple[str, ...]:
@@ -253,6 +256,15 @@ class FaultSpec:
     @staticmethod
     def attribute(name: str) -> tuple[str, FieldType]:
         return BEARING_FIELDS.get(name) or GEAR_FIELDS[name]
+
+    def build(self, values: dict) -> BearingFault | GearFault:
+        """The fault (SI) of manifest field values (field name -> value in manifest units) over the base."""
+        changes = {}
+        for name, v in values.items():
+            attr, ftype = self.attribute(name)
+            changes[attr] = (float(f"{v * ftype.factor:.15g}") if ftype.kind == "float"
+                             else int(v) if ftype.kind == "int" else v)
+        return dataclasses.replace(self.base, **changes)
 
     def to_dict(self) -> dict:
         out = {"type": self.type, "component": self.component}
@@ -549,46 +561,12 @@ def manifest_hash(manifest: Manifest) -> str:
 # ----------------------------------------------------------------------------------------- YAML
 
 
-class _SafeUniqueLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` (no Python-object tags) that refuses a key given twice in one mapping."""
-
-
-def _construct_mapping(loader, node, deep=False):
-    seen = set()
-    for key_node, _ in node.value:
-        if key_node.tag == "tag:yaml.org,2002:merge":
-            continue
-        key = loader.construct_object(key_node, deep=True)
-        try:
-            if key in seen:
-                raise yaml.constructor.ConstructorError("while constructing a mapping", node.start_mark,
-                                                        f"found duplicate key {key!r}", key_node.start_mark)
-            seen.add(key)
-        except TypeError:
-            pass
-    loader.flatten_mapping(node)
-    return yaml.SafeLoader.construct_mapping(loader, node, deep)
-
-
-_SafeUniqueLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
 def read_yaml(text: str, source: str = "manifest"):
     """Parse YAML text safely; ManifestError on invalid YAML, unsafe tags or duplicate keys."""
     try:
-        return yaml.load(text, Loader=_SafeUniqueLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.constructor.ConstructorError as e:
-        raise ManifestError([f"(yaml): {_yaml_message(e)} (only plain YAML data is allowed; a manifest cannot "
-                             f"build Python objects)" if "python" in str(e) else f"(yaml): {_yaml_message(e)}"],
-                            source) from None
-    except yaml.YAMLError as e:
-        raise ManifestError([f"(yaml): not valid YAML: {_yaml_message(e)}"], source) from None
-
-
-def _yaml_message(e: yaml.YAMLError) -> str:
-    problem = getattr(e, "problem", None) or str(e)
-    mark = getattr(e, "problem_mark", None)
-    return f"{problem} at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else problem
+        return _read_yaml(text)
+    except YAMLProblem as e:
+        raise ManifestError([f"(yaml): {e}"], source) from None
 
 
 # ----------------------------------------------------------------------------------------- public
@@ -626,12 +604,6 @@ def _type(v) -> str:
             dict: "a mapping"}.get(type(v), type(v).__name__)
 
 
-def _suggest(key, valid) -> str:
-    close = difflib.get_close_matches(str(key), [str(v) for v in valid], n=1, cutoff=0.6)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    return f"unknown key{hint} (valid: {', '.join(map(str, valid))})"
-
-
 def _num(v, unit: str = "") -> str:
     text = format(v, "g") if isinstance(v, float) else str(v)
     return f"{text} {unit}" if unit else text
@@ -647,7 +619,7 @@ INVALID = _Invalid()
 class _Parser:
     def __init__(self, data: dict, source: str, base_dir: Path):
         self.data, self.source, self.base_dir = data, source, base_dir
-        self.problems: list[str] = []
+        self.problems = Problems()
         self.machine = None
         self.leaves: dict[str, tuple] = {}  # machine path -> (SI value, SI unit)
         self.machine_path, self.extra = None, {}
@@ -656,7 +628,7 @@ class _Parser:
     # ---------------------------------------------------------------- helpers
 
     def problem(self, path: str, reason: str) -> None:
-        self.problems.append(f"{path}: {reason}")
+        self.problems.add(path, reason)
 
     def mapping(self, node, path: str, keys, required=()) -> dict | None:
         """``node`` as a dict with only ``keys`` (unknown ones reported with a suggestion)."""
@@ -667,7 +639,7 @@ class _Parser:
             if not isinstance(k, str):
                 self.problem(f"{path}.{k}" if path else str(k), f"keys must be strings, got {_type(k)} {k!r}")
             elif k not in keys:
-                self.problem(f"{path}.{k}" if path else k, _suggest(k, keys))
+                self.problem(f"{path}.{k}" if path else k, unknown_key(k, keys))
         for k in required:
             if k not in node:
                 self.problem(f"{path}.{k}" if path else k, "missing (required)")
@@ -740,13 +712,13 @@ class _Parser:
         others = [k for k in node if k not in kinds and not (k == "weights" and "choice" in kinds)]
         if not kinds:
             key = next(iter(node), "")
-            self.problem(path, f"unknown distribution {key!r}" + _suggest(key, valid).replace("unknown key", ""))
+            self.problem(path, f"unknown distribution {key!r}; {did_you_mean(key, valid)}(valid: {', '.join(valid)})")
             return INVALID
         if len(kinds) > 1:
             self.problem(path, f"give one distribution, got {', '.join(kinds)}")
             return INVALID
         for k in others:
-            self.problem(f"{path}.{k}", _suggest(k, ("weights",) if kinds[0] == "choice" else (kinds[0],)))
+            self.problem(f"{path}.{k}", unknown_key(k, ("weights",) if kinds[0] == "choice" else (kinds[0],)))
         if others:
             return INVALID
         kind = kinds[0]
@@ -1050,10 +1022,8 @@ class _Parser:
                 good = []
                 for j, s in enumerate(raw):
                     if s not in names:
-                        close = difflib.get_close_matches(str(s), names, 1, 0.6)
-                        hint = f"did you mean {close[0]!r}? " if close else ""
                         self.problem(f"signal.sensors[{j}]", f"{s!r} is not a sensor of {self.machine.name}; "
-                                                             f"{hint}(sensors: {', '.join(names)})")
+                                                             f"{did_you_mean(s, names)}(sensors: {', '.join(names)})")
                     elif s in good:
                         self.problem(f"signal.sensors[{j}]", f"{s!r} is listed twice")
                     else:
@@ -1280,7 +1250,7 @@ class _Parser:
                     if has_list and k in FAULT_KEYS:
                         self.problem(f"{path}.{k}", "with a faults list, give the fault fields in each fault")
                     else:
-                        self.problem(f"{path}.{k}", _suggest(k, keys))
+                        self.problem(f"{path}.{k}", unknown_key(k, keys))
             name = self.string(raw.get("name"), f"{path}.name", r"[A-Za-z0-9_.\-]+", "a class name") if (
                 "name" in raw) else INVALID
             if "name" not in raw:
@@ -1303,7 +1273,7 @@ class _Parser:
                             continue
                         for k in f:
                             if k not in FAULT_KEYS:
-                                self.problem(f"{path}.faults[{i}].{k}", _suggest(k, FAULT_KEYS))
+                                self.problem(f"{path}.faults[{i}].{k}", unknown_key(k, FAULT_KEYS))
                         if f.get("type") == "healthy":
                             self.problem(f"{path}.faults[{i}].type", "healthy is not a fault; give an empty "
                                                                       "faults list or type: healthy on the class")
@@ -1359,9 +1329,8 @@ class _Parser:
             self.problem(f"{path}.type", f"missing: one of {', '.join(FAULT_TYPES[1:])}")
             return None
         if ftype not in FAULT_TYPES:
-            close = difflib.get_close_matches(str(ftype), FAULT_TYPES, 1, 0.6)
-            hint = f"did you mean {close[0]!r}? " if close else ""
-            self.problem(f"{path}.type", f"unknown fault type {ftype!r}; {hint}(valid: {', '.join(FAULT_TYPES)})")
+            self.problem(f"{path}.type", f"unknown fault type {ftype!r}; {did_you_mean(ftype, FAULT_TYPES)}"
+                                         f"(valid: {', '.join(FAULT_TYPES)})")
             return None
         extent = raw.get("extent", "localized")
         if extent not in EXTENTS:
@@ -1417,9 +1386,8 @@ class _Parser:
                 fields[k] = Fixed(v if ft.kind != "float" else float(f"{v / ft.factor:.12g}"))
         if "crack_depth_mm" in fields and "crack_angle_deg" not in fields:
             fields["crack_angle_deg"] = Fixed(float(f"{base.crack_angle / DEG:.12g}"))
-        fields = {k: fields[k] for k in allowed if k in fields}
-        good = self.check_fault(ftype, extent, fields, path)
-        return FaultSpec(ftype, extent, fields, base) if good and ok else None
+        spec = FaultSpec(ftype, extent, {k: fields[k] for k in allowed if k in fields}, base)
+        return spec if self.check_fault(spec, path) and ok else None
 
     def default_fault(self, ftype, extent, path, sensors, fields):
         from ..sim.simulate import default_scenario
@@ -1451,76 +1419,30 @@ class _Parser:
             self.problem(f"{path}.type", str(e))
             return None
 
-    def check_fault(self, ftype, extent, fields: dict, path: str) -> bool:
+    def check_fault(self, spec: FaultSpec, path: str) -> bool:
+        """The physics' rules of a fault (:func:`datagen.sim.bearing.fault_problems`,
+        :func:`datagen.sim.gear_mesh.fault_problems`) on the class's fault with every field at the
+        low, then at the high end of its distribution, on each bearing or gear it may be on (each
+        rule bounds a field from one side, so the ends are the extremes)."""
         n0 = len(self.problems)
-        m = self.machine
-        rng = lambda k, *a, **kw: self.check_range(f"{path}.{k}", fields.get(k), *a, **kw)  # noqa: E731
-        if ftype in BEARING_FAULTS:
-            for bname in fields["bearing"].outcomes():
-                b = m.bearings[bname]
-                label = "" if len(fields["bearing"].outcomes()) == 1 else f" on {bname}"
-                rng("row", ge=0, le=b.n_rows - 1, what=f"{bname} has {b.n_rows} row{'s' * (b.n_rows > 1)}")
-                if "ball" in fields:
-                    rng("ball", ge=0, le=b.n_balls - 1, what=f"{bname} has {b.n_balls} balls per row")
-                d = b.ball_diameter
-                if ftype == "bearing_outer_race":
-                    radius, surface = brg.outer_race_radius(b), "outer race"
-                elif ftype == "bearing_inner_race":
-                    radius, surface = brg.inner_race_radius(b), "inner race"
-                else:
-                    radius, surface = 0.5 * d, "ball"
-                if "size_mm" in fields and rng("size_mm", "mm", gt=0):
-                    hi = fields["size_mm"].support()[1]
-                    if ftype == "bearing_ball":
-                        limit, what = math.pi * radius, "half the ball circumference"
-                    else:
-                        limit, what = 0.5 * math.pi * radius, f"a quarter of the {surface} circumference"
-                    spacing = 2 * math.pi * radius / b.n_balls
-                    if hi * 1e-3 > limit:
-                        self.problem(f"{path}.size_mm", f"{hi:g} mm is longer than {what} of {bname} "
-                                                        f"({limit * 1e3:.3g} mm), the longest localized defect{label}")
-                    elif ftype != "bearing_ball" and hi * 1e-3 >= spacing:
-                        self.problem(f"{path}.size_mm", f"{hi:g} mm is longer than the ball spacing on the {surface} "
-                                                        f"of {bname} ({spacing * 1e3:.3g} mm): more than one ball "
-                                                        f"would be in the spall; use extent: extended with arc_deg")
-                if "depth_mm" in fields:
-                    rng("depth_mm", "mm", ge=0)
-                    hi = fields["depth_mm"].support()[1]
-                    if hi * 1e-3 > 0.5 * d:
-                        self.problem(f"{path}.depth_mm", f"{hi:g} mm is deeper than the ball can enter "
-                                                         f"(at most its radius, {0.5 * d * 1e3:.3g} mm, into a "
-                                                         f"spall longer than the ball diameter)")
-            rng("arc_deg", "deg", gt=0, lt=360)
-            rng("roughness_um", "um", ge=0)
-            rng("width_mm", "mm", gt=0)
-            rng("entry", ge=0, le=1, what="a fraction of the defect length")
-            rng("exit", ge=0, le=1, what="a fraction of the defect length")
-            if "entry" in fields and "exit" in fields:
-                top = fields["entry"].support()[1] + fields["exit"].support()[1]
-                if top > 1 + 1e-12:
-                    self.problem(f"{path}.exit", f"entry + exit must not exceed 1 (they reach {top:g})")
-        else:
-            for gname in fields["gear"].outcomes():
-                z = m.gears[gname].n_teeth
-                rng("tooth", ge=0, le=z - 1, what=f"{gname} has {z} teeth")
-                rng("n_teeth", ge=1, le=z, what=f"{gname} has {z} teeth")
-                if "crack_depth_mm" in fields and rng("crack_depth_mm", "mm", gt=0) and rng(
-                        "crack_angle_deg", "deg", gt=0, le=90):
-                    from ..sim.gear_mesh import tooth_geometry
-
-                    half = tooth_geometry(m.gears[gname]).root_half_thickness
-                    depth = fields["crack_depth_mm"].support()[1]
-                    angle = fields["crack_angle_deg"].support()[1] * DEG
-                    limit = half / math.sin(angle)
-                    if depth * 1e-3 >= limit:
-                        self.problem(f"{path}.crack_depth_mm",
-                                     f"{depth:g} mm reaches the tooth centre line of {gname} at crack_angle_deg "
-                                     f"{angle / DEG:g} (limit {limit * 1e3:.3g} mm); deeper cracks are beyond "
-                                     "the model")
-            rng("severity", ge=0, le=1, what="the fraction of stiffness, width or height lost")
-            rng("spall_length_mm", "mm", gt=0)
-            rng("spall_position", ge=0, le=1, what="a fraction of the active profile")
-            rng("spall_depth_um", "um", ge=0)
+        part = spec.component
+        names = spec.fields[part].outcomes()
+        rule, parts = ((brg.fault_problems, self.machine.bearings) if part == "bearing" else
+                       (gear_fault_problems, self.machine.gears))
+        reported = set()
+        for name in names:
+            on = f" on {part} {name}" if len(names) > 1 else ""
+            for end, pick in (("low", 0), ("high", 1)):
+                values = {k: name if k == part else d.support()[pick] for k, d in spec.fields.items()}
+                for line in rule(spec.build(values), parts[name]):
+                    attr, _, reason = line.partition(": ")
+                    field = _FIELD_OF.get(attr, attr)
+                    dist = spec.fields.get(field)
+                    ranged = dist is not None and dist.outcomes() != (dist.support()[0],)
+                    problem = (f"{path}.{field}", reason + (f" (at the {end} end of {dist}{on})" if ranged else on))
+                    if problem not in reported:
+                        reported.add(problem)
+                        self.problem(*problem)
         return len(self.problems) == n0
 
     # randomize --------------------------------------------------------------------------------
@@ -1572,7 +1494,7 @@ class _Parser:
 
     def random_parameter(self, spec, here: str, path: str) -> Distribution | None:
         value, unit = self.leaves[path]
-        dim = _dimension(unit)
+        dim = dimension_of(unit)
         is_int = isinstance(value, int) and not isinstance(value, bool)
         ftype = FieldType("int" if is_int else "float", dim, 1.0, unit if unit != "-" else "")
         if isinstance(spec, dict) and ("relative" in spec or "scale" in spec):
@@ -1662,13 +1584,11 @@ class _Parser:
                 fld = h["field"]
                 ok = True
                 if fld not in HELD_OUT_FIELDS:
-                    close = difflib.get_close_matches(str(fld), HELD_OUT_FIELDS, 1, 0.6)
-                    hint = f"did you mean {close[0]!r}? " if close else ""
-                    self.problem(f"{here}.field",
-                                 f"cannot hold out {fld!r}; {hint}(fields: {', '.join(HELD_OUT_FIELDS)})")
+                    self.problem(f"{here}.field", f"cannot hold out {fld!r}; {did_you_mean(fld, HELD_OUT_FIELDS)}"
+                                                  f"(fields: {', '.join(HELD_OUT_FIELDS)})")
                     ok = False
                 split = h.get("split", "test")
-                if split not in ("val", "test"):
+                if split not in SPLITS[1:]:
                     self.problem(f"{here}.split", f"held-out recordings go to val or test, got {split!r}")
                     ok = False
                 values = rng = None
@@ -1794,13 +1714,6 @@ def _match(pattern: str, path: str) -> bool:
 def _close_paths(pattern: str, paths) -> str:
     close = difflib.get_close_matches(pattern, paths, n=3, cutoff=0.6)
     return f"; closest: {', '.join(close)}" if close else " (datagen machines show NAME lists every path)"
-
-
-def _dimension(si_unit: str) -> str | None:
-    for dim, unit in SI_UNITS.items():
-        if unit == si_unit:
-            return dim
-    return None
 
 
 def _machine_lines(e: MachineError) -> list[str]:

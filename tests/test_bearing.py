@@ -226,27 +226,6 @@ def test_rectangular_localized_profile():
     assert np.all(profile.depth[1:-1] == 20e-6)
 
 
-RADII = {"bearing_outer_race": brg.outer_race_radius(koyo_1205())}
-
-
-def test_contact_averaging_keeps_the_area_and_smooths_the_edges():
-    """Averaged over a contact of half-length b: the table grows by b on both sides, the area under
-    it (depth x length) stays, its edges and the cusp where the ball meets the trailing edge soften."""
-    fault = BearingFault(type="bearing_outer_race", bearing="b", size=0.5e-3, depth=100e-6, entry=0.0, exit=0.0)
-    point = brg.defect_profile(fault, koyo_1205(), np.random.default_rng(0))
-    contact = brg.defect_profile(fault, koyo_1205(), np.random.default_rng(0), contact_half_length=0.1e-3)
-    r = RADII["bearing_outer_race"]
-    assert contact.extent * r == pytest.approx(0.5e-3 + 2 * 0.1e-3, rel=0.01)
-    area = lambda p: np.trapezoid(p.depth, dx=p.extent * r / (p.depth.size - 1))  # noqa: E731
-    assert area(contact) == pytest.approx(area(point), rel=1e-3)
-    def steepest(p, order):
-        return np.abs(np.diff(p.depth, order)).max() / (p.extent * r / (p.depth.size - 1)) ** order
-
-    assert steepest(contact, 1) < 0.7 * steepest(point, 1)
-    assert steepest(contact, 2) < 0.1 * steepest(point, 2)
-    assert contact.depth[0] == 0 and contact.depth[-1] == 0
-
-
 def test_contact_share_is_the_integrated_hertz_pressure():
     """The share of a Hertz contact's load over a strip across, against the pressure
     ``sqrt(1 - x^2/a^2 - y^2/b^2)`` integrated numerically over the ellipse."""

@@ -153,8 +153,8 @@ def _same_force_model(a, b):
 
 def test_reference_bearing_rig_outer_race():
     """Outer-race spall, 0.01 s after a 5.3 ms lead-in (two impacts): the kernel at the default
-    oversampling (h = 5.2 us) within 1e-2 relative rms of the reference (1.4e-4 measured; refined
-    near the spall's edges), and unrefined at h/2 and h/4 second order (3.3e-4, then 8.2e-5)."""
+    oversampling (h = 5.2 us) within 1e-2 relative rms of the reference (3.5e-4 measured; refined
+    near the spall's edges), and unrefined at h/2 and h/4 second order (1.4e-3, then 3.2e-4)."""
     recs = {}
     for ovs in (4, 8, 16):  # the default step with its refinement; unrefined at h/2 and h/4 for the order
         machine, _, recs[ovs] = run("bearing_rig", "bearing_outer_race", 0.01, seed=1, record_forces=True,

@@ -320,19 +320,6 @@ def _ball_envelope(depth: np.ndarray, spacing: float, radius: float) -> np.ndarr
     return drop
 
 
-def _contact_average(depth: np.ndarray, spacing: float, half_length: float) -> tuple[np.ndarray, int]:
-    """``depth`` averaged over a Hertz contact of ``half_length`` b along the rolling direction
-    (line-load weight ``1 - (y/b)^2``): what the contact, not a point, meets as a defect edge sweeps
-    across it. The table grows by ``ceil(b / spacing)`` points of undamaged surface on each side;
-    returns it and that padding."""
-    pad = int(math.ceil(half_length / spacing))
-    if pad == 0:
-        return depth, 0
-    y = np.arange(-pad, pad + 1) * spacing / half_length
-    weight = np.clip(1.0 - y**2, 0.0, None)
-    return np.convolve(np.pad(depth, pad), weight / weight.sum(), mode="same"), pad
-
-
 def contact_share(offset: float, width: float, half_width: float) -> float:
     """Share of a contact's load over a defect strip of ``width`` (m) across the rolling direction,
     centred ``offset`` off the contact's centre, for a Hertz contact of ``half_width`` a.
@@ -453,7 +440,6 @@ def defect_profile(
     n_points: int = _TABLE_POINTS,
     *,
     correlation_length: float = _CORRELATION_LENGTH,
-    contact_half_length: float = 0.0,
 ) -> DefectProfile:
     """Depth profile of a race or ball defect on a uniform angular grid.
 
@@ -473,9 +459,6 @@ def defect_profile(
         sampled every 0.1-0.5 mm of arc in the notes, physics.md section 2.5): long enough for the
         ball to follow most of the roughness, short enough to be broadband. The grid spacing must
         not exceed a quarter of it.
-    contact_half_length : float
-        Half-length b (m) of the ball's contact along the rolling direction (:func:`contact_ellipse`);
-        0 (the default) tabulates what a point contact meets.
 
     Returns
     -------
@@ -491,10 +474,6 @@ def defect_profile(
     falling as a half-cosine over ``s_x = exit L`` (the abrupt re-stress on the trailing edge that
     excites the resonances) ([Sawalhi] 2011). ``entry = 0`` or ``exit = 0`` gives a rectangular
     edge (one grid step).
-
-    With ``contact_half_length`` b > 0 either table is then averaged over the contact's length
-    (:func:`_contact_average`): a contact, not a point, meets the edges, so none is re-stressed
-    faster than the contact takes to cross it, ``2b`` of travel; ``extent`` then covers ``L + 2b``.
 
     *Extended* (outer or inner race): a rough surface over ``arc`` rad, length ``L = arc r``,
     ``depth(s) = w(s) max(depth + roughness g(s), 0)`` with ``g`` from
@@ -528,21 +507,14 @@ def defect_profile(
         race = math.inf if fault.type == "bearing_ball" else radius
         drop = max_ball_drop(d, length, race, convex=fault.type == "bearing_inner_race")
         depth = min(fault.depth, drop) * _ramp(s, length, fault.entry * length, fault.exit * length)
-        return _over_contact(depth, length, radius, contact_half_length)
+        return DefectProfile(extent=length / radius, depth=depth)
 
     length = fault.arc * radius
     spacing = length / (n_points - 1)
     s = np.linspace(0.0, length, n_points)
     surface = fault.depth + fault.roughness * _gaussian_roughness(rng, n_points, spacing, correlation_length)
     raw = _ramp(s, length, fault.entry * length, fault.exit * length) * np.maximum(surface, 0.0)
-    return _over_contact(_ball_envelope(raw, spacing, 0.5 * d), length, radius, contact_half_length)
-
-
-def _over_contact(depth: np.ndarray, length: float, radius: float, contact_half_length: float) -> DefectProfile:
-    """The defect table of ``depth`` over ``length`` on a surface of ``radius``, averaged over the
-    contact's length (:func:`_contact_average`)."""
-    averaged, pad = _contact_average(depth, length / (depth.size - 1), contact_half_length)
-    return DefectProfile(extent=(length + 2 * pad * length / (depth.size - 1)) / radius, depth=averaged)
+    return DefectProfile(extent=fault.arc, depth=_ball_envelope(raw, spacing, 0.5 * d))
 
 
 # --------------------------------------------------------------------------------------------

@@ -330,10 +330,8 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
     ellipse = np.array([brg.contact_ellipse(b) for b in bearings]).reshape(n_b, 2, 2)
     approach = [(brg.bearing_statics(machine.bearings[f.bearing], op.bearing_force[names.index(f.bearing)],
                                      K=hertz[f.bearing]).ball_loads.max() / hertz[f.bearing]) ** (2 / 3) for f in defects]
-    races = [1 if _DEFECT_KIND[f.type] == 1 else 0 for f in defects]  # a ball defect: averaged as on the outer race
-    profiles = [brg.defect_profile(f, machine.bearings[f.bearing], rng_geometry,
-                                   contact_half_length=math.sqrt(ellipse[names.index(f.bearing), r, 1] * dl))
-                for f, r, dl in zip(defects, races, approach)]
+    races = [1 if _DEFECT_KIND[f.type] == 1 else 0 for f in defects]  # a ball defect's reach: as on the outer race
+    profiles = [brg.defect_profile(f, machine.bearings[f.bearing], rng_geometry) for f in defects]
     n_pts = np.array([len(p.depth) for p in profiles], dtype=np.int64)
     d_table = np.zeros((len(defects), max(n_pts, default=2)))
     d_pos0, d_rate = np.zeros(len(defects)), np.zeros(len(defects))

@@ -388,12 +388,9 @@ def dominant_line(freqs, spectrum, f_lo, f_hi):
 
     Examples
     --------
-    >>> fs = 20_000.0
-    >>> t = np.arange(20_000) / fs
-    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
-    >>> freqs, amplitude = envelope_spectrum(x, fs, (2500, 3500))
-    >>> dominant_line(freqs, amplitude, 50, 150)
-    100.0
+    >>> freqs = np.arange(0.0, 500.0, 0.5)
+    >>> dominant_line(freqs, np.exp(-((freqs - 123.5) / 3.0) ** 2) + np.exp(-((freqs - 300.0) / 3.0) ** 2), 50, 150)
+    123.5
     """
     return float(freqs[_max_in(freqs, spectrum, f_lo, f_hi)])
 

@@ -41,10 +41,10 @@ def radial_force(bearing: Bearing, K: float, displacement: np.ndarray, cage_angl
         # minzhun/ISO16281, Test_BallBearing.py Example 1 (commit 1b0e9ded): Z = 7, Dw = 11.5 mm,
         # Dpw = 43.5 mm, ri = 0.52 Dw, re = 0.53 Dw, E = 210 GPa, nu = 0.3, zero clearance,
         # Fr = 1000 N towards a ball: radial displacement 15.1101 um.
+        # (The same file at commit 4b51c587, Z = 6 with Dw = 11.1 mm, gave 16.9905 um: a deflection that
+        # implies the Z = 7 ball's contact constant to four digits although its ball and grooves differ,
+        # so it is not used.)
         (7, 11.5e-3, 0.52, 0.53, 15.1101e-6),
-        # same file, Example 1 at commit 4b51c587: Z = 6, Dw = 11.1 mm, ri = 5.772 mm, re = 5.883 mm:
-        # 16.9905 um.
-        (6, 11.1e-3, 5.772 / 11.1, 5.883 / 11.1, 16.9905e-6),
     ],
 )
 def test_hertz_constant_matches_iso16281_examples(n_balls, ball, inner_groove, outer_groove, deflection):
@@ -58,8 +58,8 @@ def test_hertz_constant_matches_iso16281_examples(n_balls, ball, inner_groove, o
     statics = brg.bearing_statics(bearing, np.array([1000.0, 0.0]))
     print(f"Z={n_balls}: K = {k:.4e}, implied by the example {k_published:.4e} ({k / k_published - 1:+.2%}); "
           f"deflection {statics.displacement[0] * 1e6:.4f} um vs {deflection * 1e6:.4f} um")
-    assert k == pytest.approx(k_published, rel=0.05)
-    assert statics.displacement[0] == pytest.approx(deflection, rel=0.035)
+    assert k == pytest.approx(k_published, rel=1e-4)  # the example quotes 6 digits
+    assert statics.displacement[0] == pytest.approx(deflection, rel=1e-4)
 
 
 def test_circular_contact_matches_sphere_formula():
@@ -70,12 +70,35 @@ def test_circular_contact_matches_sphere_formula():
     assert brg._contact_constant(2 / r_eff, 0.0, reduced) == pytest.approx(sphere, rel=1e-9)
 
 
-def test_hertz_constant_koyo_1205_order_of_magnitude():
-    k = brg.hertz_constant(koyo_1205())
-    print(f"Koyo 1205 (self-aligning) K = {k:.3e} N/m^1.5")
-    assert 1e9 < k < 3e10
-    # a spherical outer race is less conforming than a 0.52 groove, so the bearing is softer
-    assert k < brg.hertz_constant(koyo_1205(self_aligning=False))
+def _brewe_hamrock_constant(rx: float, ry: float, reduced_modulus: float) -> float:
+    """Contact constant from the Brewe-Hamrock (1977) closed-form approximations of the ellipticity
+    ``kappa = 1.0339 (Ry/Rx)^0.636`` and of the elliptic integrals ``E = 1.0003 + 0.5968 Rx/Ry``,
+    ``K = 1.5277 + 0.6023 ln(Ry/Rx)`` (a few per cent), not the exact solve of the code."""
+    kappa = 1.0339 * (ry / rx) ** 0.636
+    e, k = 1.0003 + 0.5968 * rx / ry, 1.5277 + 0.6023 * math.log(ry / rx)
+    r = 1 / (1 / rx + 1 / ry)
+    return math.pi * kappa * reduced_modulus * math.sqrt(2 * e * r / (9 * k**3))
+
+
+@pytest.mark.parametrize("self_aligning", [True, False])
+def test_hertz_constant_koyo_1205_against_closed_form_approximations(self_aligning):
+    """Koyo 1205: the inner contact from the ball's and the groove's radii (rolling direction
+    ``1/Rx = 2/d + 2/(D - d)``, across ``1/Ry = 2/d - 1/(f_i d)``); the spherical outer race of a
+    self-aligning bearing is a sphere in a spherical cup, ``Q = (4/3) E* sqrt(R) delta^1.5`` with
+    ``E* = E / (2 (1 - nu^2))`` and ``1/R = 2/d - 2/(D + d)`` (Johnson, eq. 4.22); a grooved one
+    Brewe-Hamrock again. In series, ``K^(-2/3) = K_i^(-2/3) + K_o^(-2/3)``. Within 2 % (0.6 % and
+    1.1 % measured) of a 72 % difference between the two."""
+    b = koyo_1205(self_aligning=self_aligning)
+    d, pitch = b.ball_diameter, b.pitch_diameter
+    reduced = b.material.young / (1 - b.material.poisson**2)
+    k_i = _brewe_hamrock_constant(1 / (2 / d + 2 / (pitch - d)), 1 / (2 / d - 1 / (b.inner_groove_conformity * d)), reduced)
+    if self_aligning:
+        k_o = 4 / 3 * reduced / 2 * math.sqrt(1 / (2 / d - 2 / (pitch + d)))
+    else:
+        k_o = _brewe_hamrock_constant(1 / (2 / d - 2 / (pitch + d)), 1 / (2 / d - 1 / (b.outer_groove_conformity * d)),
+                                      reduced)
+    expected = (k_i ** (-2 / 3) + k_o ** (-2 / 3)) ** -1.5
+    assert brg.hertz_constant(b) == pytest.approx(expected, rel=0.02)
     assert brg.hertz_constant(koyo_1205(hertz_constant=1.5e10)) == 1.5e10
 
 

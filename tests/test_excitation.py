@@ -170,3 +170,29 @@ def test_rotor_bar_passing_force_matches_the_linearised_model():
     f = m.motor.rotor_bars * 30.0
     expected = linear_response(rec, m, bar * lever(op.model, m, "rotor", None, "y").astype(complex), 2 * np.pi * f)
     assert line(rec.primary, rec.fs, f) == pytest.approx(expected, rel=0.02)
+
+
+def test_two_defects_at_once_each_show_their_line():
+    """An outer- and an inner-race spall in one bearing: the envelope shows both BPFO and BPFI; with
+    one defect alone the other's line stays at the floor (measured: 32 and 11 together, 62 and 36
+    alone, the absent lines 1.6 and 3.7)."""
+    from datagen.diagnostics import envelope_spectrum
+    from datagen.diagnostics.realism import envelope_band, fault_lines, line_prominence, machine_geometry
+    from datagen.sim.scenario import Scenario
+
+    m = load_machine("bearing_rig", {"operating.fs_out": 24000})
+    outer = default_scenario(m, "bearing_outer_race", {"size": 0.356e-3}).faults[0]
+    inner = default_scenario(m, "bearing_inner_race", {"size": 0.356e-3}).faults[0]
+    base = default_scenario(m)
+
+    def lines(*faults):
+        rec = simulate(m, Scenario(base.speed, base.load, faults), 1.0, seed=2)
+        f0 = fault_lines(machine_geometry(m), rec.labels["speed_hz"])
+        f, s = envelope_spectrum(rec.primary, rec.fs, envelope_band(rec.fs))
+        return {k: line_prominence(f, s, f0[k]).prominence for k in ("bpfo", "bpfi")}
+
+    both, only_outer, only_inner = lines(outer, inner), lines(outer), lines(inner)
+    print(f"prominence both {both}, outer alone {only_outer}, inner alone {only_inner}")
+    assert only_outer["bpfo"] > 8 and only_outer["bpfi"] < 5
+    assert only_inner["bpfi"] > 8 and only_inner["bpfo"] < 5
+    assert both["bpfo"] > 8 and both["bpfi"] > 8

@@ -196,3 +196,35 @@ def test_two_defects_at_once_each_show_their_line():
     assert only_outer["bpfo"] > 8 and only_outer["bpfi"] < 5
     assert only_inner["bpfi"] > 8 and only_inner["bpfo"] < 5
     assert both["bpfo"] > 8 and both["bpfi"] > 8
+
+
+def test_fluctuating_speed_drives_the_tacho_and_the_fault_kinematics():
+    """Speed ``f0 (1 + a sin(2 pi fm t))``: the tacho's pulses fall at whole turns of the closed-form
+    angle ``2 pi f0 (t + a (1 - cos(w t)) / w)`` (and not of ``2 pi f0 t``); resampled at equal angle
+    steps, the outer-race spall's envelope has its line at the BPFO order, sharp, where the envelope
+    spectrum in time smears it over the +-a swing (measured at a = 0.25: 86 against 11)."""
+    from datagen.diagnostics import envelope_spectrum
+    from datagen.diagnostics.realism import envelope_band, fault_lines, line_prominence, machine_geometry
+    from datagen.sim.scenario import Scenario
+    from training.data import order_resample, tacho_edges
+
+    m = rig(**{"operating.fs_out": 24000})
+    a, fm = 0.25, 1.0
+    base = default_scenario(m, "bearing_outer_race", {"size": 0.356e-3})
+    sc = Scenario(SpeedProfile(30.0, kind="fluctuating", amplitude=a, frequency_hz=fm), base.load, base.faults)
+    rec = simulate(m, sc, 2.0, seed=1)
+    t = tacho_edges(rec.tacho) / rec.fs  # output sample 0 is t = 0
+    w = 2 * np.pi * fm
+    turns = 30.0 * (t + a * (1 - np.cos(w * t)) / w)
+    assert len(t) > 50
+    np.testing.assert_allclose(np.diff(turns), 1.0, atol=2e-3)
+    assert np.abs(np.diff(30.0 * t) - 1.0).max() > 0.1  # a constant speed would not place them
+    order = fault_lines(machine_geometry(m), 1.0)["bpfo"]  # BPFO per revolution
+    per_rev = 256
+    x = order_resample([rec.primary], rec.tacho, per_rev)[0]
+    f, s = envelope_spectrum(x, per_rev, (2000 / 30.0 * 1.2, 0.45 * per_rev))  # orders; band of about 2.4-4 kHz
+    in_angle = line_prominence(f, s, order).prominence
+    f, s = envelope_spectrum(rec.primary, rec.fs, envelope_band(rec.fs))
+    in_time = line_prominence(f, s, 30.0 * order).prominence
+    print(f"BPFO order line {in_angle:.1f} at equal angle steps, {in_time:.1f} in time")
+    assert in_angle > 10 and in_angle > 4 * in_time

@@ -22,6 +22,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import eig, expm
 
 from datagen.diagnostics import band_amplitude, bearing_frequencies, envelope_spectrum
+from datagen.diagnostics.realism import line_prominence
 from datagen.machines.load import load_machine
 from datagen.sim import integrate
 from datagen.sim.scenario import LoadProfile, SpeedProfile
@@ -285,6 +286,8 @@ def test_step_halving(name, fault):
         freqs, ses = envelope_spectrum(x, fs, band=(0.7 * f_res, 1.3 * f_res))
         amp[key] = np.array([band_amplitude(freqs, ses, k * f0) for k in (1, 2)])
         peak[key] = _peak_frequency(x, fs, 0.8 * f_res, 1.2 * f_res)
+        if key == 16:  # the lines compared are there: well above the envelope spectrum's floor
+            assert all(line_prominence(freqs, ses, k * f0).prominence > 5 for k in (1, 2)), key
     d48 = amp[8] / amp[4] - 1
     d816 = amp[16] / amp[8] - 1
     default = amp["default"] / amp[16] - 1

@@ -21,6 +21,7 @@ from datagen.cli import main
 from datagen.dataset import runner, storage
 from datagen.dataset.manifest import load_manifest
 from datagen.dataset.sampling import plan
+from optional import require
 
 DATA = Path(__file__).parent / "data"
 TINY = DATA / "tiny_rig.yaml"  # bearing rig, 3 classes x 3 recordings of 0.1 s, 9 shards
@@ -88,7 +89,7 @@ def test_same_bytes_with_failed_samples_and_errors_jsonl(capsys, tmp_path):
 
 
 def test_dask_cluster_gives_the_same_bytes(capsys, tmp_path, reference):
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = require("dask.distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
         code, out, err = build(capsys, TINY, tmp_path / "dask", "--jobs", 2, "--backend", "dask",

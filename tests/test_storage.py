@@ -13,6 +13,7 @@ from datagen.dataset import storage
 from datagen.dataset.spec import SampleSpec
 from datagen.dataset.storage import CorruptShardError, open_dataset, row_schema, shard_name, write_shard
 from datagen.sim.recording import Recording
+from optional import require
 
 NAMES = ["healthy", "bearing_inner_race", "bearing_outer_race"]
 SENSORS = ["casing_above_output_de", "x"]
@@ -423,7 +424,7 @@ def test_variable_length_signals(tmp_path):
 
 def test_fsspec_url(tmp_path):
     """Any fsspec filesystem by URL (memory:// here; s3://, gs:// go the same way with their extras)."""
-    pytest.importorskip("fsspec")
+    require("fsspec")
     out = "memory://datagen-test/tiny"
     schema = row_schema(N, SENSORS, label_names=NAMES)
     res = write_shard(f"{out}/{shard_name('train', 0, 1)}", [make_row(i, "train") for i in range(3)], schema)
@@ -451,7 +452,7 @@ def test_pandas_reads_shards(built):
 
 
 def test_polars_reads_shards(built):
-    pl = pytest.importorskip("polars")
+    pl = require("polars")
     out, rows = built
     df = pl.read_parquet(str(out / "data" / "*.parquet"))
     assert df.height == 24 and df.schema["accel"] == pl.Array(pl.Float32, N) and df.schema["label"] == pl.Int64
@@ -463,7 +464,7 @@ def test_polars_reads_shards(built):
 def test_hf_datasets_load_dataset(built, tmp_path, monkeypatch):
     monkeypatch.setenv("HF_HUB_OFFLINE", "1")
     monkeypatch.setenv("HF_DATASETS_OFFLINE", "1")
-    datasets = pytest.importorskip("datasets")
+    datasets = require("datasets")
     out, rows = built
     dd = datasets.load_dataset(str(out), cache_dir=str(tmp_path / "cache"))
     assert list(dd) == ["train", "val", "test"] and dd["train"].num_rows == 14

@@ -75,11 +75,21 @@ def test_ribs_add_their_volume():
 
 
 def test_pads_give_low_rigid_body_frequencies(padded_model):
+    """The casing is rigid on its soft pads: its six lowest modes are the rigid-body ones (the
+    stiffness and mass projected on the rigid motions), inside the 17.5-52 Hz of docs/cms.md; one is
+    the vertical bounce on the four pads, ``sqrt(4 k_v / m) / 2 pi`` (38.1 Hz, within 0.06 %), and the
+    horizontal sway ``sqrt(4 k_s / m) / 2 pi`` (20.9 Hz) lies between the two sway-rocking modes it
+    couples into; the first flexible mode is more than ten times higher."""
     f, _ = lowest(padded_model, 8)
     R = rigid_body_modes(padded_model.dofs)
     rigid = np.sqrt(eigh(R.T @ padded_model.K @ R, R.T @ padded_model.M @ R, eigvals_only=True)) / (2 * np.pi)
-    np.testing.assert_allclose(f[:6], rigid, rtol=2e-2)  # the casing is rigid on its soft pads
-    assert 5.0 < f[0] and f[5] < 100.0 and f[6] > 10 * f[5]
+    np.testing.assert_allclose(f[:6], rigid, rtol=2e-2)
+    assert 17.5 <= f[0] and f[5] <= 52.0 and f[6] > 10 * f[5]
+    mass, pads = (R.T @ padded_model.M @ R)[0, 0], CasingGeometry().pads
+    bounce = np.sqrt(4 * pads.vertical / mass) / (2 * np.pi)
+    assert np.min(np.abs(f[:6] / bounce - 1)) < 5e-3
+    sway = np.sqrt(4 * pads.shear / mass) / (2 * np.pi)
+    assert f[0] < sway < f[5]
 
 
 def test_casing_superelement_matches_the_full_model():

@@ -107,7 +107,7 @@ def test_worked_example_petrobras_ross():
         + tooth_compliance(pinion, math.sqrt(r_c**2 - gp.base_radius**2)).total
         + tooth_compliance(wheel, math.sqrt(gw.tip_radius**2 - gw.base_radius**2)).total
     )
-    assert 1.0 / compliance[0] == pytest.approx(167970095.70859054, rel=0.05)
+    assert 1.0 / compliance[0] == pytest.approx(167970095.70859054, rel=0.025)
 
 
 def test_notes_estimate_unsw_pair():
@@ -119,10 +119,11 @@ def test_notes_estimate_unsw_pair():
     """
     assert 1.0 / hertz_compliance(STEEL, STEEL, 0.02) == pytest.approx(3.56e9, rel=5e-3)
     mesh = mesh_stiffness(UNSW, UNSW, fillet="beam")
-    assert mesh.k.min() == pytest.approx(1.97e8, rel=0.10)
-    assert mesh.k.max() == pytest.approx(3.54e8, rel=0.10)
-    assert mesh.k_mean == pytest.approx(3.0e8, rel=0.10)
-    assert mesh_stiffness(UNSW, UNSW).k_mean == pytest.approx(3.0e8, rel=0.20)
+    assert mesh.k.min() == pytest.approx(1.97e8, rel=0.01)  # the notes' three digits (measured 1.971e8)
+    assert mesh.k.max() == pytest.approx(3.54e8, rel=0.01)  # 3.537e8
+    assert mesh.k_mean == pytest.approx(3.0e8, rel=0.01)  # 2.990e8
+    # the generated fillet is stiffer by the 13 % the two models differ (1.132 measured)
+    assert mesh_stiffness(UNSW, UNSW).k_mean / mesh.k_mean == pytest.approx(1.13, abs=0.02)
 
 
 def test_tooth_terms_match_tian_integrals():

@@ -151,7 +151,10 @@ def test_randomization_perturbs_the_reduced_casing_without_reducing_again(machin
     a, b, other = (perturb(se, spread, np.random.default_rng(s)) for s in (1, 1, 2))
     assert np.array_equal(a.K, b.K) and not np.allclose(a.K, other.K)
     ratio = a.frequencies / se.frequencies
-    assert 0.01 < np.std(np.log(ratio)) < 0.1 and np.allclose(np.diag(a.K)[se.n_boundary:], (2 * np.pi * a.frequencies) ** 2)
+    # log-normal factors of std 0.05 on 60 modes: the sample's std within 3 standard errors (0.05 / sqrt(2 x 60))
+    assert np.std(np.log(ratio)) == pytest.approx(0.05, abs=3 * 0.05 / np.sqrt(2 * len(ratio)))
+    assert abs(np.mean(np.log(ratio))) < 3 * 0.05 / np.sqrt(len(ratio))
+    assert np.allclose(np.diag(a.K)[se.n_boundary:], (2 * np.pi * a.frequencies) ** 2)
     stiff = perturb(se, dataclasses.replace(c, boundary_stiffness_scale=2.0), np.random.default_rng(0))
     assert np.allclose(stiff.K[:24, :24], 2 * se.K[:24, :24]) and np.array_equal(stiff.K[24:, 24:], se.K[24:, 24:])
     # through the machine: a randomized parameter reaches the simulation, the reduction is reused

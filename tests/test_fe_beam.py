@@ -88,7 +88,7 @@ def test_cantilever_bending_matches_timoshenko(length):
     f = frequencies(model, fixed=np.union1d(np.arange(6), xz_bending_only(model)))
     exact = timoshenko_frequencies(length, ("clamped", "free"), 3)
     eb = euler_bernoulli([1.8751040687, 4.6940911330, 7.8547574382], length)
-    np.testing.assert_allclose(f[:3], exact, rtol=1e-3)
+    np.testing.assert_allclose(f[:3], exact, rtol=4e-4)  # docs/cms.md: within 0.04 % (4.0e-4 at the thick beam's 3rd mode)
     if length / D > 20:
         np.testing.assert_allclose(f[:3], eb, rtol=1e-2)
     else:  # shear and rotary inertia matter: Euler-Bernoulli is too stiff, the more so the higher the mode

@@ -55,13 +55,17 @@ def test_extended_race_faults_raise_the_high_frequency_psd(bearing_study):
     outer-race fault (always in the load zone) more than the inner-race one."""
     inner_high = rises(bearing_study, "inner_race_extended", 10e3, 24e3)
     outer_high = rises(bearing_study, "outer_race_extended", 10e3, 24e3)
-    assert min(inner_high) > 5.0  # several dB (measured 10-12 dB on these recordings)
-    assert min(outer_high) > 15.0  # measured 24-26 dB
+    assert min(inner_high) > 5.0  # several dB (measured 17-18 dB on these recordings)
+    assert min(outer_high) > 15.0  # measured 28-30 dB
     assert min(outer_high) > max(inner_high) + 5.0
     # the inner-race rise is at high, not mid frequency (as the measured data of the seed paper; its
     # simulation models showed a mid-frequency rise instead)
     inner_mid = rises(bearing_study, "inner_race_extended", 2e3, 10e3)
+    outer_mid = rises(bearing_study, "outer_race_extended", 2e3, 10e3)
     assert max(inner_mid) < min(inner_high) - 5.0
+    # and the mid band's power barely moves: it is the gear-mesh harmonics' (measured 0.2-0.4 dB
+    # inner, 1.9-2.6 dB outer; docs/validation.md: +0.1 / +0.6 on its recordings)
+    assert max(inner_mid) < 1.0 and max(outer_mid) < 3.0
 
 
 def test_envelope_lines_name_the_faulty_race(bearing_study):

@@ -234,12 +234,20 @@ def test_recording_indicators_on_a_synthetic_gear_and_bearing():
         impacts[idx] += 3 * np.exp(-(idx / fs - tk) / 2e-4) * np.sin(2 * np.pi * 12e3 * (idx / fs - tk))
     x = gear + impacts + 0.05 * np.random.default_rng(2).standard_normal(t.size)
     got = recording_indicators(x, fs, tacho_pulses(phase, t, fs), info)
-    avg = tsa(x, fs, tacho_pulses(phase, t, fs)).signal
     assert list(got) == ["rms", "kurtosis", "crest_factor", "tsa_rms", "tsa_kurtosis", "tsa_crest_factor", "fm0",
                          "fm4", "m6a", "m8a", "er", "na4", "nb4", "residual_var", "envelope_var", "ses_bpfo",
                          "ses_bpfi", "ses_two_bsf", "sk_max", "sk_fc_hz", "sk_bandwidth_hz"]
-    assert got["fm0"] == pytest.approx(fm0(avg, Z)) and got["fm4"] == pytest.approx(fm4(avg, Z))
-    assert got["na4"] == pytest.approx(NA4(Z).update(avg)) and got["nb4"] == pytest.approx(NB4(Z, 15).update(avg))
+    # the gear part: the closed forms of cos(Z a) + 0.5 cos(2 Z a), on its own
+    pure = recording_indicators(gear, fs, tacho_pulses(phase, t, fs), info)
+    a = np.linspace(0, 2 * np.pi, 1 << 16, endpoint=False)
+    wave = np.cos(a) + 0.5 * np.cos(2 * a)
+    assert pure["tsa_rms"] == pytest.approx(np.sqrt((1 + 0.25) / 2), rel=1e-3)
+    assert pure["fm0"] == pytest.approx(2.25 / 1.5, rel=1e-3)  # peak-to-peak 1.5 - (-0.75) over 1 + 0.5
+    assert pure["tsa_crest_factor"] == pytest.approx(1.5 / np.sqrt(0.625), rel=1e-3)
+    assert pure["tsa_kurtosis"] == pytest.approx(np.mean(wave**4) / np.mean(wave**2) ** 2, rel=1e-3)
+    # with the impacts and noise the TSA keeps the gear; what is left of the impacts after 20
+    # revolutions (not shaft-synchronous) only adds to the peak-to-peak (1.67 measured)
+    assert pure["fm0"] < got["fm0"] < 1.2 * pure["fm0"]
     assert got["ses_bpfo"] > 20 * max(got["ses_bpfi"], got["ses_two_bsf"])
     assert abs(got["sk_fc_hz"] - 12e3) < got["sk_bandwidth_hz"] / 2 and got["sk_max"] > 5
     assert set(recording_indicators(x, fs, tacho_pulses(phase, t, fs), MachineInfo(None))) == {

@@ -76,6 +76,19 @@ def test_envelope_lines_name_the_faulty_race(bearing_study):
         assert r["ses_bpfi"] > 5 * healthy and r["ses_bpfi"] > 1.5 * r["ses_bpfo"]
 
 
+def test_extended_race_faults_raise_the_low_band_and_the_kurtogram_as_documented(bearing_study):
+    """docs/validation.md: a 0-2 kHz rise (+9 / +15 dB there; 6-12 and 15-16 dB measured here), the
+    outer race's the larger; the kurtogram's maximum rises for the inner race (18-42 against 6.4
+    healthy) but not for the outer race (4.5-8.5): a rough region on the stationary race excites
+    continuously, not impulsively."""
+    inner_low = rises(bearing_study, "inner_race_extended", 0.0, 2e3)
+    outer_low = rises(bearing_study, "outer_race_extended", 0.0, 2e3)
+    assert min(inner_low) > 3.0 and min(outer_low) > 10.0 and min(outer_low) > max(inner_low)
+    healthy = max(r["sk_max"] for r in bearing_study["healthy"])
+    assert min(r["sk_max"] for r in bearing_study["inner_race_extended"]) > 2 * healthy
+    assert max(r["sk_max"] for r in bearing_study["outer_race_extended"]) < 2 * healthy
+
+
 @pytest.fixture(scope="module")
 def crack_study():
     table = pd.DataFrame([{k: v for k, v in r.items() if not isinstance(v, np.ndarray)}
@@ -89,6 +102,13 @@ def test_moment_indicators_rise_with_tooth_stiffness_loss(crack_study, name, fac
     values = crack_study[name]
     assert min(values[4], values[5]) > factor * max(values[0], values[1], values[2])
     assert values[5] > values[4] > values[3] > values[2]
+
+
+def test_na4_grows_faster_than_fm4(crack_study):
+    """Seed 2 and docs/validation.md: NA4, normalised by the run's first (healthy) records, grows
+    faster with the crack than FM4 (31x against 6.7x from the first to the last profile measured)."""
+    growth = crack_study.iloc[-1] / crack_study.iloc[0]
+    assert growth["na4_run"] > 2 * growth["fm4"]
 
 
 def test_first_profiles_barely_move_fm4(crack_study):

@@ -199,7 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     imp.add_argument("--list", dest="listing", metavar="LISTING", help="CSV or YAML listing, one recording per line")
     imp.add_argument("--out", required=True, metavar="DIR_OR_URL")
     imp.add_argument("--label", help="class name of the files (a listing's label column overrides it)")
-    imp.add_argument("--split", default="test", help="split of the files (default: %(default)s)")
+    imp.add_argument("--split", default="test", help="split of the files: train, validation (or val), test or "
+                     "another name (default: %(default)s)")
     imp.add_argument("--fs", type=_positive_float, metavar="HZ", help="sample rate (or --fs-key, or the WAV header)")
     imp.add_argument("--fs-key", metavar="KEY", help="variable holding the sample rate, e.g. bearing.sr")
     imp.add_argument("--speed-hz", type=_positive_float, metavar="HZ", help="shaft speed")

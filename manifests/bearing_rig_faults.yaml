@@ -78,5 +78,5 @@ randomize:
 min_fault_visibility: 0.01   # a recording whose label the signal cannot show is not written
 
 splits:
-  fractions: {train: 0.8, val: 0.2}      # for the loads seen in training
+  fractions: {train: 0.8, validation: 0.2}      # for the loads seen in training
   held_out: {field: load_nm, values: [12.4], split: test}

@@ -54,4 +54,4 @@ randomize:
   meshes.0.damping_ratio: {uniform: [0.03, 0.08]}
 
 splits:
-  fractions: {train: 0.7, val: 0.15, test: 0.15}
+  fractions: {train: 0.7, validation: 0.15, test: 0.15}

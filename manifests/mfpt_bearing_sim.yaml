@@ -55,4 +55,4 @@ randomize:
   sensors.*.mount_frequency: {uniform: ["5 kHz", "30 kHz"]}
 min_fault_visibility: 0.01   # a recording whose label the signal cannot show is not written
 splits:
-  fractions: {train: 0.8, val: 0.2}
+  fractions: {train: 0.8, validation: 0.2}

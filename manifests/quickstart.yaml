@@ -96,4 +96,4 @@ randomize:
   meshes.0.damping_ratio: {uniform: [0.03, 0.08]}
 
 splits:
-  fractions: {train: 0.7, val: 0.15, test: 0.15}   # per recording, stratified per class
+  fractions: {train: 0.7, validation: 0.15, test: 0.15}   # per recording, stratified per class

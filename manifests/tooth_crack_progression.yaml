@@ -65,4 +65,4 @@ noise:
   line: {frequency_hz: {choice: [50, 60]}, harmonics: 3, amplitude: {log_uniform: [0.0005, 0.005]}}   # m/s^2 peak of 50/60 Hz
 
 splits:
-  fractions: {train: 0.5, val: 0.25, test: 0.25}
+  fractions: {train: 0.5, validation: 0.25, test: 0.25}

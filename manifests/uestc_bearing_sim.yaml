@@ -78,4 +78,4 @@ randomize:
 min_fault_visibility: 0.01   # a recording whose label the signal cannot show is not written
 
 splits:
-  fractions: {train: 0.8, val: 0.2}
+  fractions: {train: 0.8, validation: 0.2}

@@ -68,4 +68,4 @@ operating_conditions:
   load_nm: 50
 
 splits:
-  fractions: {train: 0.6, val: 0.2, test: 0.2}
+  fractions: {train: 0.6, validation: 0.2, test: 0.2}

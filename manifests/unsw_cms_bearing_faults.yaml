@@ -65,4 +65,4 @@ randomize:
   bearings.*.radial_clearance: {uniform: ["2 um", "8 um"]}
 
 splits:
-  fractions: {train: 0.6, val: 0.2, test: 0.2}
+  fractions: {train: 0.6, validation: 0.2, test: 0.2}

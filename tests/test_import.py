@@ -109,7 +109,7 @@ def test_variable_lengths_listing_and_windows(tmp_path):
     with pytest.raises(ValueError, match="recording 1: speed_hz: expected a number"):
         read_listing(tmp_path / "bad.csv", Source(""))
     s = import_recordings(sources, tmp_path / "ds")
-    assert s["splits"] == {"train": 2, "val": 1} and s["label_names"] == ["inner", "outer"]
+    assert s["splits"] == {"train": 2, "validation": 1} and s["label_names"] == ["inner", "outer"]
     ds = storage.open_dataset(tmp_path / "ds")
     assert [len(ds.row(k)["accel"]) for k in lengths] == list(lengths.values())
     win = WindowDataset(tmp_path / "ds", "train", window=2048)  # variable-length lists

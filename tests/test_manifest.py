@@ -59,7 +59,7 @@ def test_shipped_manifest_validates_and_plans(path):
     m = load_manifest(path)
     specs = plan(m)
     assert len(specs) == m.n_samples > 0
-    assert {s.split for s in specs} <= {"train", "val", "test"} and "train" in {s.split for s in specs}
+    assert {s.split for s in specs} <= {"train", "validation", "test"} and "train" in {s.split for s in specs}
     assert path.read_text().lstrip().startswith("#")  # documented
 
 
@@ -210,7 +210,12 @@ ERRORS = [
     (setter("classes/1/weight", 2.0), "classes[1].weight", "give total"),
     # splits
     (setter("splits/fractions", {"train": 0.5, "val": 0.2}), "splits.fractions", "must sum to 1"),
-    (setter("splits/fractions", {"train": 0.7, "vall": 0.3}), "splits.fractions.vall", "did you mean 'val'"),
+    (setter("splits/fractions", {"train": 0.7, "validaton": 0.3}), "splits.fractions.validaton",
+     "did you mean 'validation'"),
+    (setter("splits/fractions", {"train": 0.5, "val": 0.25, "validation": 0.25}), "splits.fractions.validation",
+     "the same split as validation"),
+    (setter("splits/held_out", {"field": "load_nm", "values": [50], "split": "train"}), "splits.held_out.split",
+     "validation or test"),
     (setter("splits/held_out", {"field": "load", "values": [50]}), "splits.held_out.field", "did you mean 'load_nm'"),
     (setter("splits/held_out", {"field": "load_nm", "values": [80]}), "splits.held_out.values", "selects no recording"),
     (setter("splits/held_out", {"field": "load_nm", "range": [0, 100]}), "splits.held_out",
@@ -390,3 +395,13 @@ def test_defect_width_reaches_the_fault_and_is_checked():
     assert all(s.scenario.faults[0].width is None for s in plan(manifest_from_dict(BASE)) if s.label_name == "outer")
     assert problems(setter("classes/1/width_mm", {"uniform": [-0.1, 0.3]})) == [
         "classes[1].width_mm: must be > 0 (or none: the default), got -0.1 mm (at the low end of uniform [-0.1, 0.3])"]
+
+
+def test_val_names_the_validation_split():
+    spelled = {"train": 0.5, "validation": 0.25, "test": 0.25}
+    alias = copy.deepcopy(BASE) | {"splits": {"fractions": {"train": 0.5, "val": 0.25, "test": 0.25}}}
+    m = manifest_from_dict(alias)
+    assert m.splits.fractions == spelled and m.split_names == ("train", "validation", "test")
+    assert {s.split for s in plan(m)} == {"train", "validation", "test"}
+    assert m.hash == manifest_from_dict(copy.deepcopy(BASE) | {"splits": {"fractions": spelled}}).hash
+    assert manifest_from_dict(copy.deepcopy(BASE)).split_names == ("train", "validation", "test")  # the default

@@ -183,9 +183,9 @@ def test_fractions_are_stratified_per_class():
     m = load_manifest(MANIFESTS / "benchmark.yaml")
     counts = split_counts(m)
     for name in m.label_names:
-        assert counts[name] == {"train": 210, "val": 45, "test": 45}
+        assert counts[name] == {"train": 210, "validation": 45, "test": 45}
     p = plan(m)
-    assert {s.split for s in p} == {"train", "val", "test"}
+    assert {s.split for s in p} == {"train", "validation", "test"}
 
 
 def test_held_out_values_go_to_test_only():
@@ -194,12 +194,12 @@ def test_held_out_values_go_to_test_only():
     held = [s for s in p if math.isclose(s.scenario.load.load_nm, 12.4)]
     assert len(held) == m.n_samples // 4  # one of four grid loads
     assert all(s.split == "test" for s in held)
-    assert all(not math.isclose(s.scenario.load.load_nm, 12.4) for s in p if s.split in ("train", "val"))
-    assert {s.split for s in p if s.split != "test"} == {"train", "val"}
+    assert all(not math.isclose(s.scenario.load.load_nm, 12.4) for s in p if s.split in ("train", "validation"))
+    assert {s.split for s in p if s.split != "test"} == {"train", "validation"}
 
 
 def test_held_out_range_on_a_fault_size():
-    d = base(samples_per_class=40, splits={"fractions": {"train": 0.8, "val": 0.1, "test": 0.1},
+    d = base(samples_per_class=40, splits={"fractions": {"train": 0.8, "validation": 0.1, "test": 0.1},
                                            "held_out": {"field": "size_mm", "range": [1.5, 2.0]}})
     specs = plan(manifest_from_dict(d))
     outer = [s for s in specs if s.label_name == "outer"]

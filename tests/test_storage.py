@@ -36,7 +36,7 @@ def make_row(i: int, split: str, n: int = N, seed: int = 0) -> dict:
     }
 
 
-LAYOUT = {"train": [range(0, 7), range(7, 14)], "val": [range(14, 18)], "test": [range(18, 24)]}
+LAYOUT = {"train": [range(0, 7), range(7, 14)], "validation": [range(14, 18)], "test": [range(18, 24)]}
 
 
 def build(out, layout=LAYOUT, row_group_rows=2, n=N, metadata=True, schema=None) -> dict:
@@ -219,12 +219,12 @@ def test_index(built):
     assert info["code_version"] and info["sensors"] == SENSORS and info["n_samples"] == N
     assert {c["name"] for c in info["schema"]} >= {"accel", "accel_x", "tacho", "params", "label"}
     assert info["counts"] == {"train": {NAMES[0]: 5, NAMES[1]: 5, NAMES[2]: 4},
-                              "val": {NAMES[0]: 1, NAMES[1]: 1, NAMES[2]: 2},
+                              "validation": {NAMES[0]: 1, NAMES[1]: 1, NAMES[2]: 2},
                               "test": {NAMES[0]: 2, NAMES[1]: 2, NAMES[2]: 2}}
-    assert list(info["splits"]) == ["train", "val", "test"]
+    assert list(info["splits"]) == ["train", "validation", "test"]
     assert [s["path"] for s in info["shards"]] == [
         "data/train-00000-of-00002.parquet", "data/train-00001-of-00002.parquet",
-        "data/val-00000-of-00001.parquet", "data/test-00000-of-00001.parquet"]
+        "data/validation-00000-of-00001.parquet", "data/test-00000-of-00001.parquet"]
     for s in info["shards"]:
         assert s["sha256"] == storage.sha256_file(out / s["path"]) and s["bytes"] == (out / s["path"]).stat().st_size
     assert storage.verify_checksums(out) == []
@@ -243,7 +243,7 @@ def test_card_yaml(built):
         assert feats[c] == {"name": c, "sequence": "float32", "length": N}
     assert feats["speed_hz"]["dtype"] == "float64" and feats["sample_id"]["dtype"] == "string"
     assert header["configs"] == [{"config_name": "default", "data_files": [
-        {"split": s, "path": f"data/{s}-*"} for s in ["train", "val", "test"]]}]
+        {"split": s, "path": f"data/{s}-*"} for s in ["train", "validation", "test"]]}]
     assert [s["num_examples"] for s in header["dataset_info"]["splits"]] == [14, 4, 6]
     assert "| bearing_inner_race | 1 | 5 | 1 | 2 | 8 |" in text
 
@@ -293,14 +293,14 @@ def test_filesystem_helpers(tmp_path):
 def test_verify_checksums_finds_problems(tmp_path):
     build(tmp_path)
     assert storage.verify_checksums(tmp_path) == []
-    shard = tmp_path / "data" / "val-00000-of-00001.parquet"
+    shard = tmp_path / "data" / "validation-00000-of-00001.parquet"
     data = bytearray(shard.read_bytes())
     data[len(data) // 2] ^= 1
     shard.write_bytes(bytes(data))
     (tmp_path / "data" / "test-00000-of-00001.parquet").unlink()
     (tmp_path / "data" / "stray.parquet").write_bytes(b"x")
     assert storage.verify_checksums(tmp_path) == [
-        "modified: data/val-00000-of-00001.parquet (sha256 differs)",
+        "modified: data/validation-00000-of-00001.parquet (sha256 differs)",
         "missing: data/test-00000-of-00001.parquet",
         "extra: data/stray.parquet",
     ]
@@ -314,8 +314,8 @@ def test_verify_checksums_finds_problems(tmp_path):
 def test_open_dataset_round_trip(built):
     out, rows = built
     d = open_dataset(out)
-    assert d.splits == ["train", "val", "test"] and d.label_names == NAMES and d.sensors == SENSORS
-    assert d.info["name"] == "tiny" and d.num_rows() == 24 and d.num_rows("val") == 4
+    assert d.splits == ["train", "validation", "test"] and d.label_names == NAMES and d.sensors == SENSORS
+    assert d.info["name"] == "tiny" and d.num_rows() == 24 and d.num_rows("validation") == 4
     assert [os.path.basename(p) for p in d.shards("train")] == ["train-00000-of-00002.parquet", "train-00001-of-00002.parquet"]
     t = d.to_table("test")
     assert t.num_rows == 6 and t.schema.field("accel").type == pa.list_(pa.float32(), N)
@@ -326,14 +326,15 @@ def test_open_dataset_round_trip(built):
     np.testing.assert_array_equal(d.to_numpy("tacho", "test")[0], rows[ids[0]]["tacho"].astype(np.float32))
     np.testing.assert_array_equal(d.to_numpy("speed_hz", "test"), [rows[i]["speed_hz"] for i in ids])
     assert json.loads(t["params"][0].as_py()) == rows[ids[0]]["params"]
-    assert d.to_table(columns=["split"])["split"].to_pylist() == ["train"] * 14 + ["val"] * 4 + ["test"] * 6
+    assert d.to_table(columns=["split"])["split"].to_pylist() == ["train"] * 14 + ["validation"] * 4 + ["test"] * 6
     sel = d.to_table("train", ["sample_id"], filter=pc.field("speed_hz") > 15)
     assert sel["sample_id"].to_pylist() == [f"tiny-{i:05d}" for i in range(6, 14)]
     assert sum(g.num_rows for g in d.row_groups("train")) == 14 and len(d.row_groups("train")) == 8
-    df = d.to_pandas("val", ["sample_id", "label", "accel"])
+    df = d.to_pandas("validation", ["sample_id", "label", "accel"])
     assert list(df.columns) == ["sample_id", "label", "accel"] and df["accel"].iloc[0].dtype == np.float32
-    with pytest.raises(KeyError, match="no split 'validation'"):
-        d.shards("validation")
+    assert d.shards("val") == d.shards("validation") and d.num_rows("val") == 4  # the alias
+    with pytest.raises(KeyError, match="no split 'dev'"):
+        d.shards("dev")
     with pytest.raises(KeyError, match="no column speed"):
         d.to_table("train", ["speed"])
     # without dataset.json the layout is discovered from the file names; labels from the shard metadata
@@ -348,7 +349,7 @@ def test_open_dataset_round_trip(built):
 def test_inspect(built):
     out, _ = built
     text = storage.inspect(out)
-    for s in ["train", "val", "test", *NAMES, "speed 10 .. 23 Hz", "load", "size", "severity", "24 rows", "KiB"]:
+    for s in ["train", "validation", "test", *NAMES, "speed 10 .. 23 Hz", "load", "size", "severity", "24 rows", "KiB"]:
         assert s in text, s
     assert [line.split() for line in text.splitlines() if line.startswith("bearing_outer_race ")] == [
         ["bearing_outer_race", "4", "2", "2", "8"]]
@@ -466,7 +467,7 @@ def test_hf_datasets_load_dataset(built, tmp_path, monkeypatch):
     datasets = pytest.importorskip("datasets")
     out, rows = built
     dd = datasets.load_dataset(str(out), cache_dir=str(tmp_path / "cache"))
-    assert list(dd) == ["train", "val", "test"] and dd["train"].num_rows == 14
+    assert list(dd) == ["train", "validation", "test"] and dd["train"].num_rows == 14
     feats = dd["train"].features
     assert isinstance(feats["label"], datasets.ClassLabel) and feats["label"].names == NAMES
     for c in ["accel", "accel_x", "tacho"]:

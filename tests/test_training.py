@@ -154,12 +154,12 @@ def tone(fs, n=8192):
 
 def test_guard_refuses_a_recording_in_two_splits(tmp_path):
     names = ["a", "b"]
-    out = write_synthetic(tmp_path / "ok", {"train": [0, 1, 0, 1], "val": [0, 1], "test": [0, 1]}, 24e3, names, tone(24e3))
+    out = write_synthetic(tmp_path / "ok", {"train": [0, 1, 0, 1], "validation": [0, 1], "test": [0, 1]}, 24e3, names, tone(24e3))
     tr.check_splits(storage.open_dataset(out))
     leak = tmp_path / "leak"
     schema = storage.row_schema(8192, ["a"], label_names=names)
     sig = tone(24e3)
-    for split, ids in {"train": [0, 1, 2], "val": [3], "test": [4, 1]}.items():  # syn-0001 in train and test
+    for split, ids in {"train": [0, 1, 2], "validation": [3], "test": [4, 1]}.items():  # syn-0001 in train and test
         rows = [_row(i, split, i % 2, names, sig(i, i % 2), 24e3) for i in ids]
         storage.write_shard(f"{leak}/{storage.shard_name(split, 0, 1)}", rows, schema)
     storage.write_metadata(leak, {"name": "leak"}, names, schema)
@@ -179,7 +179,7 @@ def test_indicator_baselines(tmp_path, capsys):
         a, b = centre[label] + rng.normal(0, 0.15, 2)
         return {"ind_rms": a, "ind_kurtosis": b, "n_peaks": int(rng.integers(0, 5))}
 
-    layout = {"train": [0, 1, 2] * 10, "val": [0, 1, 2] * 3, "test": [0, 1, 2] * 4}
+    layout = {"train": [0, 1, 2] * 10, "validation": [0, 1, 2] * 3, "test": [0, 1, 2] * 4}
     out = write_synthetic(tmp_path / "ds", layout, 24e3, names, lambda i, label: np.zeros(64, np.float32), extra, features)
     schema = storage.open_dataset(out).schema
     assert feature_columns(schema) == ["ind_rms", "ind_kurtosis", "n_peaks"]
@@ -205,7 +205,7 @@ def test_evaluate_resamples_and_reports_unknown_labels(tmp_path):
     """Trained at 24 kHz on tones; evaluated on the same classes recorded at 48 kHz plus a class the model
     never saw: the rate is converted (the tones stay where they were learned) and the new class is counted."""
     names = ["low", "mid", "high"]
-    layout = {"train": [0, 1, 2] * 8, "val": [0, 1, 2] * 2, "test": [0, 1, 2] * 2}
+    layout = {"train": [0, 1, 2] * 8, "validation": [0, 1, 2] * 2, "test": [0, 1, 2] * 2}
     slow = write_synthetic(tmp_path / "slow", layout, 24e3, names, tone(24e3))
     m = tr.train(tmp_path / "run", data=str(slow), model="wdcnn", epochs=6, patience=100, batch_size=32, progress=False)
     assert m["accuracy"] > 0.9
@@ -217,7 +217,7 @@ def test_evaluate_resamples_and_reports_unknown_labels(tmp_path):
     assert sum(e["unknown_labels"]["mystery"]["predicted"].values()) == 8
     assert "mystery" in ev.summary(e) and "mystery" not in e["label_names"]
     with pytest.raises(KeyError, match="no split"):
-        ev.evaluate(tmp_path / "run" / "model.pt", fast, split="val", progress=False)
+        ev.evaluate(tmp_path / "run" / "model.pt", fast, split="dev", progress=False)
 
 
 def test_metrics_unknown_and_absent_classes():

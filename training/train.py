@@ -44,7 +44,7 @@ from .models import CHECKPOINT_FORMAT, MODELS, SIGNAL_MODELS, create_model, load
 DEFAULTS = {
     "data": None, "model": "wdcnn", "epochs": 30, "batch_size": 64, "lr": 1e-3, "weight_decay": 1e-4,
     "window": 2048, "hop": None, "columns": ["accel"], "normalize": "per_window", "order_domain": None,
-    "fs": None, "features": None, "patience": 10, "seed": 0, "train_split": "train", "val_split": "val",
+    "fs": None, "features": None, "patience": 10, "seed": 0, "train_split": "train", "val_split": "validation",
     "test_split": "test", "device": "auto", "workers": 0, "checksums": True,
 }
 RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers", "checksums")
@@ -127,7 +127,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     ds = storage.open_dataset(cfg["data"], checksums=cfg.get("checksums", True))
     check_splits(ds)
     for role in ("train_split", "val_split"):
-        if cfg[role] not in ds.splits:
+        if ds.find_split(cfg[role]) is None:
             raise ValueError(f"{ds.url}: no {role.split('_')[0]} split {cfg[role]!r} (splits: {', '.join(ds.splits)}); "
                              "model selection needs a validation split and never uses the test split")
     name, signal = cfg["model"], cfg["model"] in SIGNAL_MODELS
@@ -141,7 +141,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
                              + f" for the {name} baseline")
     train_items = dataset_for(name, pre, fs, ds, cfg["train_split"], hop=cfg["hop"])
     val_items = dataset_for(name, pre, fs, ds, cfg["val_split"])
-    test_items = dataset_for(name, pre, fs, ds, cfg["test_split"]) if cfg["test_split"] in ds.splits else None
+    test_items = dataset_for(name, pre, fs, ds, cfg["test_split"]) if ds.find_split(cfg["test_split"]) else None
     if not len(train_items) or not len(val_items):
         raise ValueError(f"{ds.url}: no training or validation items (recordings shorter than a window of {cfg['window']}?)")
     labels = ds.label_names
@@ -243,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--features", metavar="PATTERN", help="indicator columns for logreg/mlp (fnmatch, default all numeric extra columns)")
     p.add_argument("--seed", type=int, help=f"default {DEFAULTS['seed']}")
     p.add_argument("--train-split", help="default train")
-    p.add_argument("--val-split", help="default val")
+    p.add_argument("--val-split", help="default validation (val names it too)")
     p.add_argument("--test-split", help="default test")
     p.add_argument("--device", help="auto (CUDA when present, the default), cpu, cuda, cuda:1 ...")
     p.add_argument("--workers", type=int, help="DataLoader worker processes (default 0)")

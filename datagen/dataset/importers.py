@@ -26,7 +26,7 @@ lands in two splits. Everything is read and checked before anything is written.
 
 A listing (CSV or YAML list of mappings) gives one recording per line: ``file`` (relative to the
 listing) and any of ``label split fs_hz speed_hz load_nm format key fs_key channel tacho_key fault_type
-scale sample_id``; other columns are kept in ``params.metadata``. Values missing from a line come from
+scale sample_id``; other columns are kept in ``params.metadata``. A split ``val`` is written as ``validation``. Values missing from a line come from
 the command line.
 """
 from __future__ import annotations
@@ -44,6 +44,7 @@ import numpy as np
 
 from ..inputs import YAMLProblem, read_yaml
 from . import storage
+from .spec import split_name
 
 FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".wav": "wav", ".npy": "npy", ".npz": "npz"}
 SHARD_BYTES = 256e6
@@ -311,7 +312,7 @@ def recording_row(src: Source, length: int | None = None) -> dict:
               "imported_by": SOURCE, "metadata": src.metadata}
     if length is not None:
         params["source"]["length"] = {"cut": max(0, n - length), "padded": max(0, length - n)}
-    return {"sample_id": src.sample_id or path.stem, "split": src.split, "label_name": src.label,
+    return {"sample_id": src.sample_id or path.stem, "split": split_name(src.split), "label_name": src.label,
             "fault_type": src.fault_type, "fault_component": "none" if healthy else "unknown",
             "fault_extent": "none" if healthy else "unknown",
             **{k: 0.0 for k in ("fault_size_mm", "fault_depth_mm", "fault_severity")},
@@ -334,6 +335,7 @@ def _existing(out) -> tuple[list[dict], dict, object]:
     rows = []
     for i in range(table.num_rows):
         rows.append({c: (v[0][v[1][i]:v[1][i + 1]] if c in signals else v[i]) for c, v in columns.items()})
+        rows[-1]["split"] = split_name(rows[-1]["split"])  # a dataset imported as "val" is rewritten as "validation"
     return rows, ds.info, ds.schema
 
 

@@ -54,7 +54,7 @@ accepted (``speed_hz: "1800 rpm"``, ``size_mm: "0.007 in"``)::
       bearings.*.pedestal.resonator_frequency: {relative: 0.1}
       bearings.*.radial_clearance: {uniform: ["2 um", "10 um"]}
     splits:
-      fractions: {train: 0.7, val: 0.15, test: 0.15}
+      fractions: {train: 0.7, validation: 0.15, test: 0.15}   # val: the same as validation
       held_out: {field: load_nm, values: [75], split: test}   # or range: [lo, hi]
     indicators: true                 # optional: condition indicator columns (FM4, NA4, SES at BPFO...)
     progression: {runs: 8}           # optional: degradation runs stepping through the classes in order
@@ -124,8 +124,8 @@ Splits are assigned per recording, never per window: ``fractions`` (stratified p
 rounding) and optionally ``held_out``: recordings whose ``field`` (``speed_hz``, ``load_nm``,
 ``radial_load_n``, or a numeric fault field such as ``size_mm`` or ``severity``) takes one
 of ``values`` or lies in ``range`` go to ``split`` (default ``test``), so that the test set holds
-conditions never seen in training; the others are split by ``fractions`` (default 0.8/0.2 train/val
-with held-out, else 0.7/0.15/0.15).
+conditions never seen in training; the others are split by ``fractions`` (default 0.8/0.2 train/validation
+with held-out, else 0.7/0.15/0.15). ``val`` is accepted for ``validation``.
 """
 from __future__ import annotations
 
@@ -149,7 +149,7 @@ from ..sim import bearing as brg
 from ..sim.gear_mesh import fault_problems as gear_fault_problems
 from ..sim.scenario import BEARING_FAULTS, EXTENTS, FAULT_TYPES, FIDELITIES, VIRTUAL_SENSORS, BearingFault, GearFault
 from ..units import dimension_of, parse_quantity
-from .spec import SPLITS
+from .spec import SPLIT_ALIASES, SPLITS, split_name
 from .sampling import Choice, Distribution, Fixed, Grid, LogUniform, Scaled, TruncatedNormal, Uniform
 
 SCHEMA_VERSION = 1
@@ -1587,9 +1587,9 @@ class _Parser:
                     self.problem(f"{here}.field", f"cannot hold out {fld!r}; {did_you_mean(fld, HELD_OUT_FIELDS)}"
                                                   f"(fields: {', '.join(HELD_OUT_FIELDS)})")
                     ok = False
-                split = h.get("split", "test")
+                split = split_name(h.get("split", "test"))
                 if split not in SPLITS[1:]:
-                    self.problem(f"{here}.split", f"held-out recordings go to val or test, got {split!r}")
+                    self.problem(f"{here}.split", f"held-out recordings go to validation or test, got {split!r}")
                     ok = False
                 values = rng = None
                 if ("values" in h) == ("range" in h):
@@ -1616,20 +1616,23 @@ class _Parser:
                             ok = False
                 if ok:
                     held = HeldOut(fld, values, rng, split)
-        default = {"train": 0.8, "val": 0.2} if held is not None else {"train": 0.7, "val": 0.15, "test": 0.15}
+        default = {"train": 0.8, "validation": 0.2} if held is not None else {"train": 0.7, "validation": 0.15, "test": 0.15}
         fr = s.get("fractions", default)
         fractions = {}
-        if self.mapping(fr, f"{path}.fractions", SPLITS) is None:
+        if self.mapping(fr, f"{path}.fractions", SPLITS + tuple(SPLIT_ALIASES)) is None:
             return None
         for k, v in fr.items():
-            if k in SPLITS:
+            if k in SPLITS or k in SPLIT_ALIASES:
                 x = self.value(v, f"{path}.fractions.{k}", FLOAT)
                 if x is INVALID:
                     return None
                 if not 0 <= x <= 1:
                     self.problem(f"{path}.fractions.{k}", f"must be in [0, 1], got {x:g}")
                     return None
-                fractions[k] = x
+                if split_name(k) in fractions:
+                    self.problem(f"{path}.fractions.{k}", f"the same split as {split_name(k)}; give one of them")
+                    return None
+                fractions[split_name(k)] = x
         total = sum(fractions.values())
         if not math.isclose(total, 1.0, abs_tol=1e-9):
             self.problem(f"{path}.fractions", f"must sum to 1, they sum to {total:g}")

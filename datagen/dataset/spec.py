@@ -5,7 +5,13 @@ from dataclasses import dataclass, field
 
 from ..sim.scenario import Scenario
 
-SPLITS = ("train", "val", "test")  # in the order the index, the card and the reader list them
+SPLITS = ("train", "validation", "test")  # Hugging Face's names, in the order the index, card and reader list them
+SPLIT_ALIASES = {"val": "validation"}  # other names of a split, accepted in manifests and on the command line
+
+
+def split_name(name: str) -> str:
+    """The split ``name`` stands for: an alias (``val``) as its split, any other name as it is."""
+    return SPLIT_ALIASES.get(name, name)
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ import pyarrow.parquet as pq
 import yaml
 
 from ..io import LABELS, SENSORS_KEY
-from .spec import SPLITS
+from .spec import SPLITS, split_name
 
 N_SAMPLES_KEY = b"datagen.n_samples"  # the fixed signal length ("null" for variable-length lists)
 HF_KEY = b"huggingface"  # features as `datasets` embeds them, so a lone shard still loads with ClassLabel
@@ -475,7 +475,9 @@ def write_shard(path_or_uri, rows: list[dict], schema: pa.Schema, *, row_group_b
 
 
 def _split_key(split: str):
-    return (SPLITS.index(split), "") if split in SPLITS else (len(SPLITS), split)
+    """train, validation (or its alias val), test, then any other split by name."""
+    name = split_name(split)
+    return (SPLITS.index(name), split) if name in SPLITS else (len(SPLITS), split)
 
 
 def _scan_shards(fs, root) -> tuple[list[dict], list[str]]:
@@ -835,10 +837,19 @@ class Dataset:
         """A shard path as the user would write it (URL scheme restored)."""
         return _shown(self._prefix, path)
 
+    def find_split(self, split: str) -> str | None:
+        """The split of this dataset that ``split`` names, directly or by an alias (``val`` and
+        ``validation`` name the same split, in datasets written before the rename too); None if none."""
+        return next((s for s in self.splits if s == split), None) or next(
+            (s for s in self.splits if split_name(s) == split_name(split)), None)
+
     def shards(self, split: str | None = None) -> list[str]:
-        """Shard paths of ``split`` (all splits if None), in the dataset's filesystem."""
-        if split is not None and split not in self.splits:
-            raise KeyError(f"{self.url}: no split {split!r} (splits: {', '.join(self.splits)})")
+        """Shard paths of ``split`` (all splits if None; an alias names its split), in the dataset's filesystem."""
+        if split is not None:
+            found = self.find_split(split)
+            if found is None:
+                raise KeyError(f"{self.url}: no split {split!r} (splits: {', '.join(self.splits)})")
+            split = found
         return [p for sp, p in self._shards if split is None or sp == split]
 
     def _parquet_file(self, path: str) -> pq.ParquetFile:
@@ -881,8 +892,9 @@ class Dataset:
         return out
 
     def num_rows(self, split: str | None = None) -> int:
-        if self.info.get("splits") and all(s in self.info["splits"] for s in ([split] if split else self.splits)):
-            return sum(self.info["splits"][s]["rows"] for s in ([split] if split else self.splits))
+        names = self.splits if split is None else [self.find_split(split) or split]
+        if self.info.get("splits") and all(s in self.info["splits"] for s in names):
+            return sum(self.info["splits"][s]["rows"] for s in names)
         return sum(self._parquet_file(p).metadata.num_rows for p in self.shards(split))
 
     def dataset(self, split: str | None = None) -> pds.Dataset:

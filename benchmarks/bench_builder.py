@@ -14,7 +14,7 @@ temporary folder, after one warm-up build that fills the JIT cache. Prints, for 
   goal < 1 GB, and flat when the count grows 10x (``--small-total`` vs ``--bench-total``);
 * the share of wall time spent outside simulate(): with 1 job, simulate() is wrapped in the build
   process and timed (goal < 5 %); with 2 jobs, 1 - (worker time inside tasks) / (wall x jobs), the idle
-  share of the workers (tasks include writing the shards).
+  share of the workers (tasks include writing their parts).
 
 The wall time is that of ``runner.build`` (manifest validation, planning, the parallel run and the
 index/card); the process wall (Python start-up and imports, about a second) is printed beside it.
@@ -106,7 +106,8 @@ def child(manifest: str, out: str, jobs: int, instrument: bool) -> dict:
         timed(rows, "coloured_noise", "coloured noise")
         timed(runner, "load_manifest", "manifest validation")
         timed(runner, "plan", "plan")
-        timed(runner.storage, "write_shard", "write_shard (Parquet, zstd, sha256)")
+        timed(runner.storage, "write_shard", "write_shard (a part: Parquet, zstd, sha256)")
+        timed(runner, "join_parts", "join_parts (parts into shards)")
         timed(runner, "_finish", "index and card")
     t0 = time.perf_counter()
     summary = runner.build(manifest, out, jobs=jobs, progress=False)
@@ -121,8 +122,8 @@ def child(manifest: str, out: str, jobs: int, instrument: bool) -> dict:
 
 
 def cap_child(manifest: str, out: str, max_rows: int | None = None) -> dict:
-    """Peak RSS of a worker task (``runner.run_shard``) for a shard at the size cap
-    (``runner.TARGET_SHARD_BYTES`` of float32 signals; at most ``max_rows`` rows), without simulating every
+    """Peak RSS of a worker task (``runner.run_part``) for a part at the size cap
+    (``storage.ROW_GROUP_BYTES`` of float32 signals; at most ``max_rows`` rows), without simulating every
     row: one row is simulated and ``make_row`` then returns copies of it (distinct arrays, as real rows are)."""
     import numpy as np
 
@@ -132,17 +133,17 @@ def cap_child(manifest: str, out: str, max_rows: int | None = None) -> dict:
 
     m = load_manifest(manifest)
     schema_args = runner.shard_schema_args(m)
-    per_shard = max(int(runner.TARGET_SHARD_BYTES // (4 * schema_args["n_samples"] * (len(m.sensors) + 1))), 1)
-    per_shard = min(per_shard, max_rows or per_shard)
+    per_part = max(int(runner.storage.ROW_GROUP_BYTES // (4 * schema_args["n_samples"] * (len(m.sensors) + 1))), 1)
+    per_part = min(per_part, max_rows or per_part)
     spec = sample(m, 0)
     row = rows.make_row(spec, tuple(m.sensors), indicators=m.indicators)
     dtype = str(next(v.dtype for v in row.values() if isinstance(v, np.ndarray)))
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     runner.make_row = lambda *args, **kwargs: {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in row.items()}
-    shard = runner.Shard("train", 0, 1, (spec,) * per_shard)
-    runner.run_shard(shard, out, schema_args, False)
-    size = Path(out, "data", shard.name).stat().st_size
-    return {"rows": per_shard, "dtype": dtype, "before": before, "bytes": size,
+    part = runner.Part("train-00000-of-00001.parquet", 0, (spec,) * per_part)
+    runner.run_part(part, out, schema_args, False)
+    size = Path(out, ".build", part.name).stat().st_size
+    return {"rows": per_part, "dtype": dtype, "before": before, "bytes": size,
             "peak": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
 
 
@@ -177,10 +178,10 @@ def with_total(tmp: Path, total: int, duration_s: float | None = None) -> Path:
     return path
 
 
-def runner_min_shards() -> int:
+def runner_min_parts() -> int:
     from datagen.dataset import runner
 
-    return runner.MIN_SHARDS_PER_SPLIT
+    return runner.MIN_PARTS_PER_SPLIT
 
 
 def per_hour(r: dict) -> float:
@@ -206,8 +207,8 @@ def main() -> None:
     ap.add_argument("--bench-total", type=int, default=480, help="recordings of the benchmark copy (default 480)")
     ap.add_argument("--small-total", type=int, default=48, help="the 10x smaller build for flat memory (default 48)")
     ap.add_argument("--skip-jobs1-bench", action="store_true", help="no 1-job build of the benchmark copy")
-    ap.add_argument("--skip-cap", action="store_true", help="no memory figure for a shard at the size cap")
-    ap.add_argument("--smoke", action="store_true", help="every build of 8 recordings of 0.05 s and a shard of 4 "
+    ap.add_argument("--skip-cap", action="store_true", help="no memory figure for a part at the size cap")
+    ap.add_argument("--smoke", action="store_true", help="every build of 8 recordings of 0.05 s and a part of 4 "
                     "rows at the cap: a quick run of every measurement, figures meaningless")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     a = ap.parse_args()
@@ -276,10 +277,10 @@ def main() -> None:
     line(f"peak per worker {a.bench_total} vs {a.small_total} recordings (10x)",
          f"{peak_small / MB:.0f} -> {peak_large / MB:.0f} MB ({growth:.2f}x)", "flat (~1x)", growth < 1.25)
     if cap is not None:
-        line(f"peak RSS, one worker writing a shard at the cap ({cap['rows']} rows)", f"{cap['peak'] / MB:.0f} MB",
+        line(f"peak RSS, one worker writing a part at the cap ({cap['rows']} rows)", f"{cap['peak'] / MB:.0f} MB",
              "< 1 GB", cap["peak"] < GB)
         print(f"    (make_row gives {cap['dtype']} signals; {cap['before'] / MB:.0f} MB after simulating one row; "
-              f"shards reach the cap when a split has {cap['rows'] * runner_min_shards()} recordings)")
+              f"parts reach the cap when a split has {cap['rows'] * runner_min_parts()} recordings)")
     if b1 is not None:
         line(f"peak RSS, 1 job (the build process), benchmark[{a.bench_total}]", f"{b1['parent_peak'] / MB:.0f} MB",
              "< 1 GB", b1["parent_peak"] < GB)

@@ -133,10 +133,10 @@ def test_training_refuses_an_altered_shard(capsys, tmp_path):
 
 
 def test_an_unfinished_build_says_how_to_finish_it(capsys, tmp_path, monkeypatch):
-    """A build stopped after two of its nine shards: inspect and verify refuse it with the command that
+    """A build stopped after two of its nine parts: inspect and verify refuse it with the command that
     finishes it; that command does, and the dataset then inspects."""
     monkeypatch.setattr(rows, "simulate", fake_simulate(lambda t, s: np.sin(300 * t), lambda s: {}))
-    real, done = runner.run_shard, []
+    real, done = runner.run_part, []
 
     def stopped_after_two(*args, **kwargs):
         if len(done) == 2:
@@ -144,17 +144,17 @@ def test_an_unfinished_build_says_how_to_finish_it(capsys, tmp_path, monkeypatch
         done.append(args[0].name)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(runner, "run_shard", stopped_after_two)
+    monkeypatch.setattr(runner, "run_part", stopped_after_two)
     out = tmp_path / "ds"
     build = ["build", str(TINY), "--out", str(out), "--jobs", "1", "--quiet"]
     assert run(capsys, *build)[0] == 130
     before = tree(out)
     for command in ("inspect", "verify"):
         code, stdout, err = run(capsys, command, str(out))
-        assert_one_line_error(code, err, "an unfinished build (2 shard(s) written",
+        assert_one_line_error(code, err, "an unfinished build (0 shard(s) written",
                               f"run `datagen build {TINY} --out {out}` again to finish it")
         assert stdout == "" and tree(out) == before
-    monkeypatch.setattr(runner, "run_shard", real)
+    monkeypatch.setattr(runner, "run_part", real)
     assert run(capsys, *build)[0] == 0
     code, stdout, _ = run(capsys, "inspect", str(out))
     assert code == 0 and "total: 9 rows" in stdout

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import joblib
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 
 from datagen.cli import main
@@ -23,8 +24,8 @@ from datagen.dataset.manifest import load_manifest
 from datagen.dataset.sampling import plan
 
 DATA = Path(__file__).parent / "data"
-TINY = DATA / "tiny_rig.yaml"  # bearing rig, 3 classes x 3 recordings of 0.1 s, 9 shards
-SLOW = DATA / "tiny_slow.yaml"  # gearbox, 16 one-second recordings, 16 shards of one row
+TINY = DATA / "tiny_rig.yaml"  # bearing rig, 3 classes x 3 recordings of 0.1 s: 2 shards, 9 parts
+SLOW = DATA / "tiny_slow.yaml"  # gearbox, 16 one-second recordings: 2 shards, 16 parts of one row
 FAILING = DATA / "tiny_failing.yaml"  # bearing rig, 8 recordings, 5 of them too stiff to integrate
 DATAGEN = [str(Path(sys.executable).with_name("datagen"))]
 if not Path(DATAGEN[0]).exists():
@@ -74,8 +75,12 @@ def test_same_bytes_whatever_the_job_count_and_between_runs(capsys, tmp_path, re
         assert code == 0, err
         assert "9 recordings" in out and "0 failed" in out
     names = set(files(reference))
-    assert {"README.md", "dataset.json"} <= names and sum(n.startswith("data/") for n in names) == 9
-    assert_same_files(tmp_path / "one", reference)
+    assert {"README.md", "dataset.json"} <= names
+    assert sorted(n for n in names if n.startswith("data/")) == [
+        "data/test-00000-of-00001.parquet", "data/train-00000-of-00001.parquet"]  # one shard per split
+    groups = {s: pq.ParquetFile(reference / "data" / f"{s}-00000-of-00001.parquet").metadata.num_row_groups
+              for s in ("train", "test")}
+    assert groups == {"train": 6, "test": 3}  # a row group per part, the unit of work of the build    assert_same_files(tmp_path / "one", reference)
     assert_same_files(tmp_path / "two", reference)
 
 
@@ -111,13 +116,13 @@ def slow_reference(tmp_path_factory) -> Path:
 
 def start_and_interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
     """Start ``datagen build`` as its own process group, send ``sig`` to the group (the terminal's Ctrl-C
-    or a kill of every process of the build) once some shards are written; returns the finished process."""
+    or a kill of every process of the build) once some parts are written; returns the finished process."""
     cmd = [*DATAGEN, "build", str(SLOW), "--out", str(out), "--jobs", "2", "--quiet"]
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     try:
         while time.monotonic() < deadline and proc.poll() is None:
-            if len(list((out / "data").glob("*.parquet"))) >= 2:
+            if len(done_parts(out)) >= 2:
                 break
             time.sleep(0.02)
         assert proc.poll() is None, f"the build ended before it could be interrupted: {proc.communicate()}"
@@ -145,6 +150,11 @@ def rerun(out: Path) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
 
 
+def done_parts(out: Path) -> list[str]:
+    """The parts of an interrupted build that are complete: their file and its summary in .build/."""
+    return sorted(p.name for p in (out / ".build").glob("*.part-*.parquet") if p.with_name(p.name + ".json").exists())
+
+
 def assert_no_leftovers(out: Path) -> None:
     left = [str(p.relative_to(out)) for p in out.rglob("*") if p.name.endswith(".tmp") or ".build" in p.parts]
     assert not left, f"temporary files left: {left}"
@@ -154,18 +164,19 @@ def test_resume_after_sigkill_is_byte_identical(tmp_path, slow_reference):
     out = tmp_path / "killed"
     killed = start_and_interrupt(out, signal.SIGKILL)
     assert killed.returncode == -signal.SIGKILL
-    done = sorted(p.name for p in (out / "data").glob("*.parquet"))
+    done = done_parts(out)
     assert 2 <= len(done) < 16 and not (out / "dataset.json").exists()
-    # what a writer killed mid-write leaves (SIGKILL skips its cleanup): hidden temporaries, and a shard
+    # what a writer killed mid-write leaves (SIGKILL skips its cleanup): hidden temporaries, and a part
     # renamed into place whose summary was not yet written
-    (out / "data" / f".{done[-1]}.0123456789abcdef.tmp").write_bytes(b"PAR1 half a shard")
+    (out / ".build" / f".{done[-1]}.0123456789abcdef.tmp").write_bytes(b"PAR1 half a part")
+    (out / "data").mkdir(exist_ok=True)  # no shard joined yet
+    (out / "data" / ".train-00000-of-00001.parquet.0123456789abcdef.tmp").write_bytes(b"PAR1 half a shard")
     (out / ".dataset.json.0123456789abcdef.tmp").write_text("{")
     (out / ".build" / f"{done[0]}.json").unlink()
     result = rerun(out)
     assert result.returncode == 0, result.stderr
-    assert "shard(s) kept from an earlier run" in result.stdout
-    kept = int(re.search(r"(\d+) shard\(s\) kept", result.stdout).group(1))
-    assert kept == len(done) - 1  # the shard without its summary was built again
+    kept = int(re.search(r"(\d+) recording\(s\) kept from an earlier run", result.stdout).group(1))
+    assert kept == len(done) - 1  # one recording per part; the part without its summary was simulated again
     assert_no_leftovers(out)
     assert_same_files(out, slow_reference)
 
@@ -306,8 +317,6 @@ def test_invalid_manifest_exits_2_and_writes_nothing(capsys, tmp_path, command):
 
 def corrupt_one_byte(shard: Path) -> None:
     """Flip a byte inside the first data page of the ``accel`` column."""
-    import pyarrow.parquet as pq
-
     meta = pq.ParquetFile(shard).metadata.row_group(0)
     column = next(meta.column(i) for i in range(meta.num_columns) if meta.column(i).path_in_schema.startswith("accel"))
     data = bytearray(shard.read_bytes())
@@ -321,7 +330,7 @@ def test_verify(capsys, tmp_path, reference):
     code, stdout, _ = datagen(capsys, "verify", out)
     assert code == 0 and "intact" in stdout
 
-    shard = sorted((out / "data").glob("train-*.parquet"))[1]
+    shard = sorted((out / "data").glob("train-*.parquet"))[0]
     corrupt_one_byte(shard)
     for n in (3, 9):  # 9: every row re-simulated, the corrupt one included
         code, stdout, err = datagen(capsys, "verify", out, "--resimulate", n)
@@ -360,21 +369,70 @@ def test_loaders(reference):
     assert len(WindowDataset(reference, "train", window=1024, hop=512)) == 6 * ((4800 - 1024) // 512 + 1)
 
 
+def test_hf_load_dataset_has_a_validation_split(tmp_path, monkeypatch):
+    """A manifest naming the split by its alias ``val`` builds Hugging Face's ``validation``."""
+    monkeypatch.setenv("HF_HUB_OFFLINE", "1")
+    monkeypatch.setenv("HF_DATASETS_OFFLINE", "1")
+    datasets = pytest.importorskip("datasets")
+    manifest = tmp_path / "three.yaml"
+    manifest.write_text(TINY.read_text().replace("fractions: {train: 0.67, test: 0.33}",
+                                                 "fractions: {train: 0.34, val: 0.33, test: 0.33}"))
+    runner.build(str(manifest), str(tmp_path / "ds"), jobs=1, progress=False)
+    info = json.loads((tmp_path / "ds" / "dataset.json").read_text())
+    assert list(info["splits"]) == ["train", "validation", "test"]
+    assert (tmp_path / "ds" / "data" / "validation-00000-of-00001.parquet").exists()
+    dd = datasets.load_dataset(str(tmp_path / "ds"), cache_dir=str(tmp_path / "cache"))
+    assert list(dd) == ["train", "validation", "test"]
+    validation = dd["validation"].with_format("numpy")[:]
+    assert validation["accel"].shape == (3, 4800) and set(validation["split"]) == {"validation"}
+
+
+def test_shards_are_sized_by_bytes_and_tasks_by_row_group(monkeypatch):
+    m = load_manifest(str(TINY))
+    specs = plan(m)
+    row = 4 * 4800 * (len(m.sensors) + 1)  # float32 signals of a recording
+    monkeypatch.setattr(runner.storage, "SHARD_BYTES", 2 * row)  # two recordings a shard
+    shards = runner.shards_for(m, specs)
+    assert [s.name for s in shards] == [f"train-{i:05d}-of-00003.parquet" for i in range(3)] + [
+        f"test-{i:05d}-of-00002.parquet" for i in range(2)]
+    assert [[len(p.specs) for p in s.parts] for s in shards] == [[1, 1], [1, 1], [1, 1], [1], [1, 1]]
+    for split in ("train", "test"):  # every recording once, in plan order
+        assert [x for s in shards if s.split == split for p in s.parts for x in p.specs] == [
+            x for x in specs if x.split == split]
+    monkeypatch.setattr(runner, "MIN_PARTS_PER_SPLIT", 1)
+    monkeypatch.setattr(runner.storage, "ROW_GROUP_BYTES", 2 * row)  # a part holds two recordings at most
+    monkeypatch.setattr(runner.storage, "SHARD_BYTES", 100 * row)
+    assert [[len(p.specs) for p in s.parts] for s in runner.shards_for(m, specs)] == [[2, 2, 2], [2, 1]]
+
+
+def test_several_shards_a_split_are_the_same_bytes_whatever_the_job_count(tmp_path, monkeypatch):
+    m = load_manifest(str(TINY))
+    monkeypatch.setattr(runner.storage, "SHARD_BYTES", 2 * 4 * 4800 * (len(m.sensors) + 1))
+    for jobs in (1, 2):
+        runner.build(str(TINY), str(tmp_path / str(jobs)), jobs=jobs, progress=False)
+    assert_same_files(tmp_path / "1", tmp_path / "2")
+    ds = storage.open_dataset(tmp_path / "1")
+    assert [len(ds.shards(s)) for s in ds.splits] == [3, 2] and ds.num_rows() == 9
+    for split in ds.splits:  # the recordings of a split in plan order across its shards
+        assert ds.to_table(split, ["sample_id"])["sample_id"].to_pylist() == [
+            x.sample_id for x in plan(m) if x.split == split]
+
+
 # ------------------------------------------------------------------------------------- memory
 
 
 def test_at_most_two_tasks_per_job_in_flight(tmp_path, monkeypatch):
-    """36 quick shards (under joblib's 0.2 s, when its automatic batching would hand many to each
+    """36 quick parts (under joblib's 0.2 s, when its automatic batching would hand many to each
     worker at once) on two loky workers: tasks taken from the runner's task generator and not yet
     finished never exceed 2 * jobs dispatched plus the jobs - 1 that joblib takes ahead of dispatching,
-    whatever the size of the dataset. A task's end is the time its summary (.build/<shard>.json, written
+    whatever the size of the dataset. A task's end is the time its summary (.build/<part>.json, written
     last) was written; the take times are recorded in this process, where joblib draws the tasks."""
     jobs = 2
     manifest = tmp_path / "many.yaml"
     manifest.write_text(TINY.read_text().replace("samples_per_class: 3", "samples_per_class: 12"))
-    monkeypatch.setattr(runner, "MIN_SHARDS_PER_SPLIT", 100)  # 36 shards of one recording
+    monkeypatch.setattr(runner, "MIN_PARTS_PER_SPLIT", 100)  # 36 parts of one recording
     taken, ended = [], []
-    real_delayed, real_finish = joblib.delayed, runner._finish
+    real_delayed, real_join = joblib.delayed, runner.join_parts
 
     def counting_delayed(function):
         make = real_delayed(function)
@@ -385,14 +443,15 @@ def test_at_most_two_tasks_per_job_in_flight(tmp_path, monkeypatch):
 
         return task
 
-    def finish(out, *args):
-        ended.extend(sorted(p.stat().st_mtime_ns for p in Path(out, ".build").glob("*.parquet.json")))
-        return real_finish(out, *args)
+    def join(shard, out, schema):  # before the parts are joined into their shard and deleted
+        ended.extend(Path(out, ".build", f"{p.name}.json").stat().st_mtime_ns for p in shard.parts)
+        return real_join(shard, out, schema)
 
     monkeypatch.setattr(runner.joblib, "delayed", counting_delayed)
-    monkeypatch.setattr(runner, "_finish", finish)
+    monkeypatch.setattr(runner, "join_parts", join)
     summary = runner.build(str(manifest), str(tmp_path / "ds"), jobs=jobs, progress=False)
     assert summary.written == 36 and len(taken) == len(ended) == 36
+    ended.sort()
     in_flight = [i + 1 - int(np.searchsorted(ended, t, side="right")) for i, t in enumerate(taken)]
     assert jobs <= max(in_flight) <= 2 * jobs + jobs - 1, in_flight
 

@@ -47,7 +47,6 @@ from . import storage
 from .spec import split_name
 
 FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".wav": "wav", ".npy": "npy", ".npz": "npz"}
-SHARD_BYTES = 256e6
 SOURCE = storage.IMPORTED
 
 
@@ -398,7 +397,7 @@ def import_recordings(sources: list[Source], out, *, name: str | None = None, le
 
 
 def _write_splits(out, rows: list[dict], schema) -> list[str]:
-    """Write every split's rows as shards of at most ``SHARD_BYTES`` of signal, delete the other shard
+    """Write every split's rows as shards of at most ``storage.SHARD_BYTES`` of signal, delete the other shard
     files of ``out/data``; returns the splits."""
     splits = list(dict.fromkeys(r["split"] for r in rows))
     paths = []
@@ -407,7 +406,7 @@ def _write_splits(out, rows: list[dict], schema) -> list[str]:
         chunks, size = [[]], 0
         for r in part:
             b = 4 * (len(r["accel"]) + len(r["tacho"]))
-            if chunks[-1] and size + b > SHARD_BYTES:
+            if chunks[-1] and size + b > storage.SHARD_BYTES:
                 chunks.append([])
                 size = 0
             chunks[-1].append(r)

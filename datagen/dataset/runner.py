@@ -1,13 +1,17 @@
 """``datagen build``: run a plan in parallel with joblib (local processes or a Dask cluster) and write
 its shards, resumably and reproducibly.
 
-* Shards are fixed by the manifest alone (split, rows per shard), never by the job count, so the
-  dataset is the same bit for bit whatever the backend, the number of jobs or the order.
-* A task is one shard: the worker simulates its rows and writes the shard itself (under a temporary
-  name, then renamed), returning only a small summary; at most ``2 * jobs`` tasks are in flight, so
-  memory stays flat however large the dataset.
-* Resume: a shard file that exists is complete (the rename is atomic); its summary lies beside it in
-  ``.build/``. Rerunning the same command completes an interrupted build.
+* Shards and their parts are fixed by the manifest alone, never by the job count, so the dataset is the
+  same bit for bit whatever the backend, the number of jobs or the order. A split's shards hold about
+  ``storage.SHARD_BYTES`` of signals each (one at least); a shard is a run of parts, each at most
+  ``storage.ROW_GROUP_BYTES`` of signals and at least ``MIN_PARTS_PER_SPLIT`` in a split that has the
+  recordings, so that small datasets keep their parallelism in few files.
+* A task is one part: the worker simulates its rows and writes them as a one-row-group file in
+  ``.build/`` (under a temporary name, then renamed), returning only a small summary; at most
+  ``2 * jobs`` tasks are in flight, so memory stays flat however large the dataset. When every part of
+  a shard is there, this process joins them, row group after row group, into the shard.
+* Resume: a part or shard file that exists is complete (the rename is atomic); its summary lies beside
+  it in ``.build/``. Rerunning the same command completes an interrupted build.
 * A sample whose simulation fails goes to ``errors.jsonl`` with its parameters and seed; the build
   goes on (``fail_fast`` stops it). So does a recording of a fault class whose ``fault_visibility``
   is below the manifest's ``min_fault_visibility`` (its label is not visible in its signal).
@@ -35,8 +39,7 @@ from .sampling import manifest_hash, plan, sample
 from .spec import SampleSpec
 
 VISIBILITY_WARNING = 0.01  # median fault_visibility of a fault class below which the build warns
-TARGET_SHARD_BYTES = 64e6  # float32 signals per shard: what a worker holds before writing
-MIN_SHARDS_PER_SPLIT = 8  # parallelism and progress granularity for small datasets
+MIN_PARTS_PER_SPLIT = 8  # tasks of a split with that many recordings: parallelism and progress granularity
 
 
 class BuildError(RuntimeError):
@@ -53,11 +56,25 @@ class FaultNotVisible(ValueError):
 
 
 @dataclass(frozen=True)
+class Part:
+    """One task: consecutive recordings of a shard, simulated by one worker and written as one row group."""
+
+    shard: str  # the shard's file name
+    index: int  # the part's position in its shard
+    specs: tuple[SampleSpec, ...]
+
+    @property
+    def name(self) -> str:
+        """The part's file name in ``.build/``."""
+        return f"{self.shard}.part-{self.index:05d}.parquet"
+
+
+@dataclass(frozen=True)
 class Shard:
     split: str
     index: int
     count: int
-    specs: tuple[SampleSpec, ...]
+    parts: tuple[Part, ...]
 
     @property
     def name(self) -> str:
@@ -69,7 +86,7 @@ class BuildSummary:
     out: str
     samples: int
     written: int
-    kept_shards: int
+    kept: int  # recordings (failed ones included) kept from an earlier run of the same build
     errors: int
     wall_s: float
     simulate_s: float  # worker time spent in tasks (simulation and writing)
@@ -81,30 +98,35 @@ class BuildSummary:
         busy = self.simulate_s / (self.wall_s * self.jobs) if self.wall_s > 0 else 0.0
         return (f"{self.samples} recordings in {self.out}: {self.written} simulated now in {self.wall_s:.1f} s "
                 f"({rate:.2f}/s, {rate * 3600:.0f} per hour on {self.jobs} job(s), workers busy {busy:.0%}), "
-                f"{self.kept_shards} shard(s) kept from an earlier run, {self.errors} failed sample(s)"
+                f"{self.kept} recording(s) kept from an earlier run, {self.errors} failed sample(s)"
                 + (" (see errors.jsonl)" if self.errors else ""))
 
 
 def shards_for(manifest, specs: list[SampleSpec]) -> list[Shard]:
-    """Shards per split in sample order: about 64 MB of signals each (so a worker's memory is bounded
-    whatever the dataset size), at least eight per split when the split has that many recordings."""
-    n_values = _n_samples(manifest) * (len(manifest.sensors) + 1)
-    per_shard_bytes = max(int(TARGET_SHARD_BYTES // (4 * n_values)), 1)
+    """Shards per split in sample order, and their parts: about ``storage.SHARD_BYTES`` of float32 signals
+    per shard (at least one shard per split), parts of at most ``storage.ROW_GROUP_BYTES`` (so a worker's
+    memory is bounded whatever the dataset size) and at least ``MIN_PARTS_PER_SPLIT`` per split when the
+    split has that many recordings; the parts are shared out evenly between a split's shards."""
+    row_bytes = 4 * _n_samples(manifest) * (len(manifest.sensors) + 1)
+    per_part = max(int(storage.ROW_GROUP_BYTES // row_bytes), 1)
     out = []
     for split in dict.fromkeys(s.split for s in specs):
         rows = [s for s in specs if s.split == split]
-        size = max(1, min(per_shard_bytes, math.ceil(len(rows) / MIN_SHARDS_PER_SPLIT)))
-        n = math.ceil(len(rows) / size)
-        out += [Shard(split, i, n, tuple(rows[i * size:(i + 1) * size])) for i in range(n)]
+        size = max(1, min(per_part, math.ceil(len(rows) / MIN_PARTS_PER_SPLIT)))
+        parts = [tuple(rows[i:i + size]) for i in range(0, len(rows), size)]
+        n = min(len(parts), max(1, math.ceil(len(rows) * row_bytes / storage.SHARD_BYTES)))
+        for i in range(n):
+            name = Shard(split, i, n, ()).name
+            mine = parts[i * len(parts) // n:(i + 1) * len(parts) // n]
+            out.append(Shard(split, i, n, tuple(Part(name, k, p) for k, p in enumerate(mine))))
     return out
 
 
-def run_shard(shard: Shard, out: str, schema_args: dict, fail_fast: bool,
-              min_visibility: float | None = None) -> dict:
-    """Worker task: simulate the shard's rows, write the shard, return its summary (no signals)."""
+def run_part(part: Part, out: str, schema_args: dict, fail_fast: bool, min_visibility: float | None = None) -> dict:
+    """Worker task: simulate the part's rows, write them to ``.build/``, return its summary (no signals)."""
     t0 = time.perf_counter()
     rows, errors = [], []
-    for spec in shard.specs:
+    for spec in part.specs:
         try:
             row = make_row(spec, schema_args["sensors"], indicators=bool(schema_args["extra_columns"]))
             require_visible(spec, row["fault_visibility"], min_visibility)
@@ -118,13 +140,27 @@ def run_shard(shard: Shard, out: str, schema_args: dict, fail_fast: bool,
                            "label_name": spec.label_name, "machine": spec.machine,
                            "machine_overrides": spec.machine_overrides,
                            "scenario": json.loads(json.dumps(dataclasses.asdict(spec.scenario), default=str))})
-    storage.write_shard(f"{out}/data/{shard.name}", rows, storage.row_schema(**schema_args))
-    summary = {"shard": shard.name, "split": shard.split, "rows": len(rows),
-               "labels": [r["label"] for r in rows], "fault_visibility": [r["fault_visibility"] for r in rows],
-               "errors": errors}
-    storage.write_text(f"{out}/.build/{shard.name}.json", json.dumps(summary, sort_keys=True))
+    storage.write_shard(f"{out}/.build/{part.name}", rows, storage.row_schema(**schema_args),
+                        row_group_rows=max(1, len(rows)))
+    summary = {"shard": part.shard, "part": part.name, "rows": len(rows), "labels": [r["label"] for r in rows],
+               "fault_visibility": [r["fault_visibility"] for r in rows], "errors": errors}
+    storage.write_text(f"{out}/.build/{part.name}.json", json.dumps(summary, sort_keys=True))
     summary["seconds"] = time.perf_counter() - t0
     return summary
+
+
+def join_parts(shard: Shard, out: str, schema) -> None:
+    """Write the shard from its parts in ``.build/`` (one row group each, in order) and its summary beside
+    them, then delete the parts."""
+    parts = [f"{out}/.build/{p.name}" for p in shard.parts]
+    storage.write_row_groups(f"{out}/data/{shard.name}", (storage.read_shard(p) for p in parts), schema)
+    summaries = [json.loads(storage.read_text(f"{p}.json")) for p in parts]
+    summary = {"shard": shard.name, "split": shard.split, "rows": sum(s["rows"] for s in summaries),
+               **{k: [v for s in summaries for v in s[k]] for k in ("labels", "fault_visibility", "errors")}}
+    storage.write_text(f"{out}/.build/{shard.name}.json", json.dumps(summary, sort_keys=True))
+    for p in parts:
+        storage.remove_tree(p)
+        storage.remove_tree(f"{p}.json")
 
 
 def require_visible(spec: SampleSpec, visibility: float, minimum: float | None) -> None:
@@ -184,35 +220,47 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     specs = plan(manifest)
     shards = shards_for(manifest, specs)
     schema_args = shard_schema_args(manifest)
-    # done: the shard and its summary (a kill between the two renames leaves a shard without summary)
-    todo = [s for s in shards if not (storage.exists(f"{out}/data/{s.name}")
-                                      and storage.exists(f"{out}/.build/{s.name}.json"))]
+    schema = storage.row_schema(**schema_args)
+    # done: the file and its summary (a kill between the two renames leaves a file without summary)
+    built = set(storage.listdir(f"{out}/.build"))
+    written = set(storage.listdir(f"{out}/data"))
+    todo = [s for s in shards if not (s.name in written and f"{s.name}.json" in built)]
+    waiting = {s.name: {p.name for p in s.parts if not {p.name, f"{p.name}.json"} <= built} for s in todo}
+    parts = [p for s in todo for p in s.parts if p.name in waiting[s.name]]
     n_jobs = jobs or joblib.cpu_count()
-    if manifest.fidelity == "cms" and todo:
+    if manifest.fidelity == "cms" and parts:
         _prepare_cms(manifest, progress)
     t0 = time.perf_counter()
     results = []
-    with _backend(backend, scheduler), _progress(progress, sum(len(s.specs) for s in todo)) as bar:
-        tasks = (joblib.delayed(run_shard)(s, out, schema_args, fail_fast, manifest.min_fault_visibility)
-                 for s in todo)
+    by_name = {s.name: s for s in todo}
+    for s in todo:
+        if not waiting[s.name]:  # every part written by an earlier run
+            join_parts(s, out, schema)
+    with _backend(backend, scheduler), _progress(progress, sum(len(p.specs) for p in parts)) as bar:
+        tasks = (joblib.delayed(run_part)(p, out, schema_args, fail_fast, manifest.min_fault_visibility)
+                 for p in parts)
         # batch_size=1: joblib's automatic batching would pull batch_size * n_jobs tasks at once when the
-        # shards are quick, beyond the 2 * n_jobs in flight
+        # parts are quick, beyond the 2 * n_jobs in flight
         runner = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered", pre_dispatch="2*n_jobs",
                                  batch_size=1)
         for r in runner(tasks):
             results.append(r)
             bar.update(len(r["labels"]) + len(r["errors"]))
+            waiting[r["shard"]].discard(r["part"])
+            if not waiting[r["shard"]]:
+                join_parts(by_name[r["shard"]], out, schema)
     wall = time.perf_counter() - t0
     summaries = [json.loads(storage.read_text(f"{out}/.build/{s.name}.json")) for s in shards]
     _finish(out, manifest, digest, shards, summaries)
-    return BuildSummary(out, len(specs), sum(len(r["labels"]) for r in results), len(shards) - len(todo),
-                        sum(len(s["errors"]) for s in summaries), wall, sum(r["seconds"] for r in results), n_jobs,
+    return BuildSummary(out, len(specs), sum(len(r["labels"]) for r in results),
+                        len(specs) - sum(len(p.specs) for p in parts), sum(len(s["errors"]) for s in summaries),
+                        wall, sum(r["seconds"] for r in results), n_jobs,
                         tuple(visibility_warnings(manifest, summaries)))
 
 
 def shard_schema_args(manifest) -> dict:
     """The :func:`~datagen.dataset.storage.row_schema` arguments of the manifest's shards (what
-    :func:`run_shard` takes)."""
+    :func:`run_part` takes)."""
     return {"n_samples": _n_samples(manifest), "sensors": tuple(manifest.sensors),
             "extra_columns": indicator_columns(manifest), "label_names": tuple(manifest.label_names)}
 

@@ -12,7 +12,8 @@ recording of a dataset has the same duration and rate, so the fixed size is free
 ``Sequence(float32, length=n)``. ``row_schema(None, ...)`` gives variable ``list<float32>`` for datasets
 whose recordings differ in length; every reader here handles both.
 
-Shards are written atomically (temporary name in the same folder, then rename), byte-for-byte
+A shard holds about ``SHARD_BYTES`` of signals (a builder's choice: see datagen.dataset.runner and the
+importer). Shards are written atomically (temporary name in the same folder, then rename), byte-for-byte
 deterministic for the same rows (no timestamps; the writer's ``created_by`` is fixed by the pyarrow
 version), with BYTE_STREAM_SPLIT and no dictionary on the signals (about 20 % smaller than plain zstd on
 noise-like float32), page CRCs (a flipped byte is an error, not a silently wrong value) and row groups of
@@ -44,6 +45,10 @@ from .spec import SPLITS, split_name
 N_SAMPLES_KEY = b"datagen.n_samples"  # the fixed signal length ("null" for variable-length lists)
 HF_KEY = b"huggingface"  # features as `datasets` embeds them, so a lone shard still loads with ClassLabel
 ROW_GROUP_BYTES = 32 * 2**20  # uncompressed bytes per row group (the signals dominate)
+# float32 signals per shard, uncompressed: about 160 MB on disk with one accelerometer and its tacho (the
+# accelerations compress to ~83 %, the tacho to almost nothing), more with more sensors; Hugging Face
+# recommends 100-500 MB per Parquet file
+SHARD_BYTES = 384 * 2**20
 SHARD_RE = re.compile(r"^(?P<split>\w+(?:\.\w+)*)-(?P<i>\d{5})-of-(?P<n>\d{5})\.parquet$")
 FORMAT = "gearbox-datagen/2"  # 2: snr_db and fault_visibility columns
 IMPORTED = "datagen import"  # manifest.source of measured recordings (their fault sizes are not known)
@@ -441,12 +446,21 @@ def write_shard(path_or_uri, rows: list[dict], schema: pa.Schema, *, row_group_b
     if row_group_rows is None:
         row_bytes = math.ceil(table.nbytes / table.num_rows) if table.num_rows else 1
         row_group_rows = max(1, int(row_group_bytes // max(1, row_bytes)))
+    groups = [table.slice(i, row_group_rows) for i in range(0, table.num_rows, row_group_rows)]
+    return write_row_groups(path_or_uri, groups, schema, compression_level=compression_level)
+
+
+def write_row_groups(path_or_uri, tables, schema: pa.Schema, *, compression_level: int | None = None) -> dict:
+    """Write each of ``tables`` (tables of ``schema``, an iterable: they are taken one at a time) as one row
+    group of one Parquet shard, atomically, skipping empty ones; returns ``{"path", "rows", "bytes",
+    "sha256"}``. The same tables give the same bytes."""
     fs, path, prefix = resolve(path_or_uri)
     signals = [f.name for f in schema if is_signal(f.type)]
     scalars = [n for n in schema.names if n not in signals]
     leaf = "element"  # pyarrow writes compliant nested types: <col>.list.element
     fs.create_dir(posixpath.dirname(path), recursive=True)
     tmp = _tmp_name(path)
+    rows = 0
     try:
         with fs.open_output_stream(tmp) as sink:
             with pq.ParquetWriter(
@@ -461,14 +475,28 @@ def write_shard(path_or_uri, rows: list[dict], schema: pa.Schema, *, row_group_b
                 write_page_index=True,
                 store_schema=True,
             ) as writer:
-                writer.write_table(table, row_group_size=row_group_rows)
+                for table in tables:
+                    if table.num_rows:
+                        writer.write_table(table, row_group_size=table.num_rows)
+                        rows += table.num_rows
         digest = sha256_file(tmp, fs)
         size = fs.get_file_info(tmp).size
         fs.move(tmp, path)
     except BaseException:
         _delete_quietly(fs, tmp)
         raise
-    return {"path": _shown(prefix, path), "rows": table.num_rows, "bytes": size, "sha256": digest}
+    return {"path": _shown(prefix, path), "rows": rows, "bytes": size, "sha256": digest}
+
+
+def read_shard(path_or_uri) -> pa.Table:
+    """Every row of one shard file (page checksums verified); errors name the file."""
+    fs, path, prefix = resolve(path_or_uri)
+    try:
+        return pq.ParquetFile(fs.open_input_file(path), page_checksum_verification=True).read()
+    except FileNotFoundError:
+        raise MissingShardError(_shown(prefix, path)) from None
+    except (pa.ArrowException, OSError) as e:
+        raise CorruptShardError(_shown(prefix, path), str(e)) from None
 
 
 # --------------------------------------------------------------------------------------------------- index, card

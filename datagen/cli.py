@@ -142,6 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
     verify.add_argument("path", metavar="DIR_OR_URL")
     verify.add_argument("--resimulate", type=_non_negative_int, default=3, metavar="N",
                         help="rows to simulate again (default: %(default)s)")
+    verify.add_argument("--quiet", action="store_true", help="no progress bar")
     verify.set_defaults(command=_verify)
 
     report = commands.add_parser(
@@ -155,6 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--out", metavar="DIR", help="output folder (default: DIR/report)")
     report.add_argument("--max-per-class", type=_positive_int, default=20, metavar="N",
                         help="recordings read per class (default: %(default)s)")
+    report.add_argument("--quiet", action="store_true", help="no progress bar")
     report.set_defaults(command=_report)
 
     real = commands.add_parser(
@@ -216,6 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     imp.add_argument("--sensor", default="measured", help="sensor name in the schema (default: %(default)s)")
     imp.add_argument("--name", help="dataset name (default: the folder name)")
     imp.add_argument("--overwrite", action="store_true", help="replace recordings whose sample_id is already there")
+    imp.add_argument("--quiet", action="store_true", help="no progress bar")
     imp.set_defaults(command=_import)
     return parser
 
@@ -229,7 +232,7 @@ def _import(args: argparse.Namespace) -> int:
     sources = sources_from(args.files, args.listing, defaults)
     try:
         s = import_recordings(sources, args.out, name=args.name, length=args.length, sensor=args.sensor,
-                              overwrite=args.overwrite)
+                              overwrite=args.overwrite, progress=not args.quiet)
     except OSError as e:
         print(f"datagen: cannot write: {e}", file=sys.stderr)
         return 1
@@ -265,7 +268,7 @@ def _verify(args: argparse.Namespace) -> int:
     from .dataset.runner import resimulates, verify
     from .dataset.storage import open_dataset
 
-    problems = verify(args.path, args.resimulate)  # DatasetError (exit 2) for what is not a dataset
+    problems = verify(args.path, args.resimulate, progress=not args.quiet)  # DatasetError (exit 2): not a dataset
     for p in problems:
         print(p)
     built = resimulates(open_dataset(args.path, checksums=False).info)
@@ -278,7 +281,7 @@ def _verify(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     from .report import write_report
 
-    index = write_report(args.path, args.out, args.max_per_class)
+    index = write_report(args.path, args.out, args.max_per_class, progress=not args.quiet)
     print(f"wrote {index} and its figures")
     return 0
 

@@ -43,6 +43,7 @@ from .diagnostics.indicators import (
 from .diagnostics.realism import class_keys, class_summary, fault_lines, machine_geometry, recording_statistics
 from .machines.load import machine_from_dict
 from .plot import marker_frequencies
+from .progress import progress as bar_of
 
 PSD_BANDS_HZ = ((0.0, 2e3), (2e3, 10e3), (10e3, np.inf))  # low, mid, high frequency regions of the tables
 PSD_SEGMENT = 4096  # Welch segment length (samples)
@@ -55,11 +56,12 @@ _SCALARS = ["sample_id", "index", "label", "label_name", "fault_type", "speed_hz
 _ALL_INDICATORS = set(indicator_names(MachineInfo(n_teeth=1, n_balls=1)))
 
 
-def write_report(dataset, out_dir=None, max_per_class: int = 20) -> Path:
+def write_report(dataset, out_dir=None, max_per_class: int = 20, progress: bool = True) -> Path:
     """Write the figures and ``index.md`` of a dataset; returns the path of ``index.md``.
 
     ``dataset`` is a dataset folder or URL (see :func:`datagen.open_dataset`); ``out_dir`` defaults
-    to ``<dataset>/report`` for a local folder (a URL needs an explicit ``out_dir``)."""
+    to ``<dataset>/report`` for a local folder (a URL needs an explicit ``out_dir``); ``progress``: a
+    bar per pass over the recordings read."""
     if out_dir is None:
         if "://" in str(dataset):
             raise ValueError(f"{dataset}: give an output folder for the report of a remote dataset")
@@ -70,7 +72,7 @@ def write_report(dataset, out_dir=None, max_per_class: int = 20) -> Path:
     frame, signals, machine_params = _read(ds, max_per_class)
     sensor = ds.sensors[0]
     info = MachineInfo.from_machine(machine_from_dict(machine_params), sensor) if machine_params else MachineInfo(None)
-    frame = _with_indicators(frame, signals, info)
+    frame = _with_indicators(frame, signals, info, progress)
     runs = bool((frame["run_id"] != "none").any())
     reference = _reference_class(frame)
     name = ds.info.get("name", Path(str(dataset)).name)
@@ -80,7 +82,7 @@ def write_report(dataset, out_dir=None, max_per_class: int = 20) -> Path:
              f"{len(signals[frame['sample_id'].iloc[0]][0]) / frame['fs_hz'].iloc[0]:g} s each.", ""]
     lines += _psd_section(frame, signals, reference, out)
     geometry = machine_geometry(machine_from_dict(machine_params), sensor) if machine_params else None
-    lines += _statistics_section(frame, signals, geometry)
+    lines += _statistics_section(frame, signals, geometry, progress)
     if info.n_balls:
         lines += _envelope_section(frame, signals, machine_params, sensor, out)
     if info.n_teeth:
@@ -109,13 +111,14 @@ def _read(ds, max_per_class):
     return frame, signals, params.get("machine")
 
 
-def _with_indicators(frame, signals, info):
+def _with_indicators(frame, signals, info, progress: bool):
     """The frame with every indicator of ``info``: stored columns, or computed from the signals."""
     names = indicator_names(info)
     if all(n in frame for n in names):
         return frame
     rows = [recording_indicators(signals[sid][0], fs, signals[sid][1], info)
-            for sid, fs in zip(frame["sample_id"], frame["fs_hz"])]
+            for sid, fs in bar_of(zip(frame["sample_id"], frame["fs_hz"]), total=len(frame), desc="indicators",
+                                  enabled=progress)]
     return frame.drop(columns=[n for n in names if n in frame]).join(pd.DataFrame(rows, index=frame.index))
 
 
@@ -170,11 +173,11 @@ def _psd_section(frame, signals, reference, out):
     return lines + [""]
 
 
-def _statistics(frame, signals, geometry):
+def _statistics(frame, signals, geometry, progress: bool = False):
     """Realism statistics of each recording of ``frame`` (a row per recording, with ``label_name``), the
     envelope lines at each row's ``speed_hz`` when the bearing ``geometry`` is known."""
-    rows = [recording_statistics(signals[r.sample_id][0], r.fs_hz,
-                                 fault_lines(geometry, r.speed_hz) if geometry else None) for r in frame.itertuples()]
+    rows = [recording_statistics(signals[r.sample_id][0], r.fs_hz, fault_lines(geometry, r.speed_hz) if geometry else None)
+            for r in bar_of(frame.itertuples(), total=len(frame), desc="statistics", enabled=progress)]
     return pd.DataFrame(rows, index=frame.index).assign(label_name=frame["label_name"])
 
 
@@ -183,8 +186,8 @@ def healthy_class(frame):
     return next((n for n, t in zip(frame["label_name"], frame["fault_type"]) if "healthy" in class_keys(n, t)), None)
 
 
-def _statistics_section(frame, signals, geometry):
-    summary = class_summary(_statistics(frame, signals, geometry), healthy_class(frame))
+def _statistics_section(frame, signals, geometry, progress: bool):
+    summary = class_summary(_statistics(frame, signals, geometry, progress), healthy_class(frame))
     lines = ["## Signal statistics", "",
              "Min / median / max over the recordings read of each class (`datagen realism` compares them with "
              "measured recordings): band shares of the Welch power below min(20 kHz, fs/2), spectral flatness, "

@@ -166,7 +166,11 @@ def test_cli(tmp_path, capsys):
     assert "no label" in capsys.readouterr().err and not (tmp_path / "real").exists()
     assert main(base[:1] + [str(tmp_path / "missing.mat")] + base[3:] + ["--label", "outer_race"]) == 2
     assert main(base + ["--label", "outer_race", "--fault-type", "bearing_outer_race", "--split", "test"]) == 0
-    assert "2 recording(s) imported" in capsys.readouterr().out
+    done = capsys.readouterr()
+    assert "2 recording(s) imported" in done.out and "reading" in done.err and "file/s" in done.err  # the bar
+    alias = str(tmp_path / "alias")
+    assert main(base[:-1] + [alias, "--label", "outer_race", "--split", "val", "--quiet"]) == 0
+    assert capsys.readouterr().err == "" and storage.open_dataset(alias).splits == ["validation"]
     ds = storage.open_dataset(out)
     assert ds.counts() == {"test": {"outer_race": 2}} and ds.row("OuterRaceFault_0")["fault_type"] == "bearing_outer_race"
     assert main(base + ["--label", "outer_race"]) == 2  # already there

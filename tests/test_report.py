@@ -120,8 +120,11 @@ def runs_dataset(tmp_path_factory):
 def test_report_of_degradation_runs(runs_dataset, capsys):
     code, out, err = run(capsys, "report", str(runs_dataset))
     assert code == 0, err
+    assert "statistics" in err and "rec/s" in err  # the progress bars of the passes over the recordings
     report = runs_dataset / "report"
     assert "wrote" in out and (report / "index.md").is_file()
+    code, _, err = run(capsys, "report", str(runs_dataset), "--out", str(runs_dataset.parent / "quiet"), "--quiet")
+    assert code == 0 and err == ""
     for name in ("psd.png", "envelope.png", "gear_indicators.png", "bearing_indicators.png"):
         size = (report / name).stat().st_size
         assert 10e3 < size < 300e3, name

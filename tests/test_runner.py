@@ -327,8 +327,11 @@ def corrupt_one_byte(shard: Path) -> None:
 def test_verify(capsys, tmp_path, reference):
     out = tmp_path / "ds"
     shutil.copytree(reference, out)
-    code, stdout, _ = datagen(capsys, "verify", out)
+    code, stdout, err = datagen(capsys, "verify", out)
     assert code == 0 and "intact" in stdout
+    assert "checksums" in err and "simulated again" in err  # the progress bars
+    code, _, err = datagen(capsys, "verify", out, "--quiet")
+    assert code == 0 and err == ""
 
     shard = sorted((out / "data").glob("train-*.parquet"))[0]
     corrupt_one_byte(shard)

@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from ..inputs import YAMLProblem, read_yaml
+from ..progress import progress as bar_of
 from . import storage
 from .spec import split_name
 
@@ -339,16 +340,17 @@ def _existing(out) -> tuple[list[dict], dict, object]:
 
 
 def import_recordings(sources: list[Source], out, *, name: str | None = None, length: int | None = None,
-                      sensor: str = "measured", overwrite: bool = False) -> dict:
+                      sensor: str = "measured", overwrite: bool = False, progress: bool = True) -> dict:
     """Convert ``sources`` into (or add them to) the dataset at ``out``; returns a summary
-    ``{"out", "imported", "replaced", "rows", "splits", "label_names", "metadata_columns"}``."""
+    ``{"out", "imported", "replaced", "rows", "splits", "label_names", "metadata_columns"}``.
+    ``progress``: a bar over the files read."""
     if not sources:
         raise ValueError("import: no files")
     if length is not None and length < 1:
         raise ValueError(f"import: --length must be positive, not {length}")
     for s in sources:
         storage.shard_name(s.split, 0, 1)  # the split name rule
-    new = [recording_row(s, length) for s in sources]
+    new = [recording_row(s, length) for s in bar_of(sources, desc="reading", unit="file", enabled=progress)]
     ids = [r["sample_id"] for r in new]
     dup = sorted({i for i in ids if ids.count(i) > 1})
     if dup:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import joblib
 import numpy as np
 
+from ..progress import progress as bar_of
 from ..sim.simulate import SimulationError
 from . import storage
 from .manifest import load_manifest, manifest_from_dict
@@ -236,7 +237,7 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     for s in todo:
         if not waiting[s.name]:  # every part written by an earlier run
             join_parts(s, out, schema)
-    with _backend(backend, scheduler), _progress(progress, sum(len(p.specs) for p in parts)) as bar:
+    with _backend(backend, scheduler), bar_of(total=sum(len(p.specs) for p in parts), enabled=progress) as bar:
         tasks = (joblib.delayed(run_part)(p, out, schema_args, fail_fast, manifest.min_fault_visibility)
                  for p in parts)
         # batch_size=1: joblib's automatic batching would pull batch_size * n_jobs tasks at once when the
@@ -361,21 +362,15 @@ def _prepare_cms(manifest, progress: bool) -> None:
         print(f"fidelity cms: ready in {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
 
 
-def _progress(enabled: bool, total: int):
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, unit="rec", disable=not enabled, smoothing=0.1, dynamic_ncols=True)
-
-
-def verify(out: str, n_resimulate: int = 3, seed: int = 0) -> list[str]:
+def verify(out: str, n_resimulate: int = 3, seed: int = 0, progress: bool = True) -> list[str]:
     """Problems found: the checksums of every shard; then, for a dataset built from a manifest
     (:func:`resimulates`), ``n_resimulate`` random rows simulated again and compared bit for bit with the
     stored ones. :class:`~datagen.dataset.storage.DatasetError` for a path that is not a dataset with a
-    ``dataset.json``."""
+    ``dataset.json``. ``progress``: bars over the shards hashed and the rows simulated again."""
     ds = storage.open_dataset(out, checksums=False)  # the checksums are checked below, all of them
     if not ds.info:
         raise storage.DatasetError(f"{out}: no dataset.json, so nothing to check the shards against")
-    problems = storage.verify_checksums(out)
+    problems = storage.verify_checksums(out, progress)
     if not resimulates(ds.info):
         return problems
     manifest = manifest_from_dict(ds.info["manifest"])
@@ -384,7 +379,7 @@ def verify(out: str, n_resimulate: int = 3, seed: int = 0) -> list[str]:
     except OSError as e:
         return problems + [str(e)]
     chosen = np.random.default_rng(seed).choice(len(ids), size=min(n_resimulate, len(ids)), replace=False)
-    for i in sorted(chosen):
+    for i in bar_of(sorted(chosen), desc="simulated again", enabled=progress):
         try:
             stored = ds.row(ids[i])
         except OSError as e:  # CorruptShardError names the shard

@@ -40,6 +40,7 @@ import pyarrow.parquet as pq
 import yaml
 
 from ..io import LABELS, SENSORS_KEY
+from ..progress import progress as bar_of
 from .spec import SPLITS, split_name
 
 N_SAMPLES_KEY = b"datagen.n_samples"  # the fixed signal length ("null" for variable-length lists)
@@ -736,8 +737,9 @@ def write_metadata(out, manifest: dict, label_names: list[str], schema: pa.Schem
     return index
 
 
-def verify_checksums(out) -> list[str]:
-    """Problems of the shards against ``dataset.json``: missing, extra, modified (size or sha256)."""
+def verify_checksums(out, progress: bool = False) -> list[str]:
+    """Problems of the shards against ``dataset.json``: missing, extra, modified (size or sha256);
+    ``progress``: a bar over the shards hashed."""
     fs, root, prefix = resolve(out)
     try:
         with fs.open_input_stream(_join(root, "dataset.json")) as f:
@@ -749,7 +751,7 @@ def verify_checksums(out) -> list[str]:
     problems = []
     listed = {s["path"]: s for s in index.get("shards", [])}
     present = {f"data/{i.base_name}": i for i in _list(fs, _join(root, "data"))}
-    for rel, s in listed.items():
+    for rel, s in bar_of(listed.items(), total=len(listed), desc="checksums", unit="shard", enabled=progress):
         problem = shard_problem(fs, present.get(rel) or fs.get_file_info(_join(root, rel)), s)
         if problem:
             problems.append(f"missing: {rel}" if problem == "missing" else f"modified: {rel} ({problem})")

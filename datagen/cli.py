@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
 
-from . import __version__
+from . import __version__, memory
 from .machines.load import MachineError, describe_machine, list_presets, load_machine
 from .sim.scenario import FAULT_TYPES, FIDELITIES, VIRTUAL_SENSORS
 
@@ -320,8 +319,12 @@ def _simulate(args: argparse.Namespace) -> int:
 
         _check_output_file(args.plot, "--plot", {f".{e}" for e in Figure().canvas.get_supported_filetypes()})
     machine = load_machine(args.machine, machine_overrides)
-    _check_memory(args.duration, _memory_needed(len(machine.sensors), machine.operating.fs_out, args.duration),
-                  _memory_available())
+    needed, available = memory.recording_bytes(len(machine.sensors), machine.operating.fs_out, args.duration), \
+        memory.available_bytes()
+    if available is not None and needed > available:
+        raise ValueError(f"--duration {args.duration:g}: a recording this long needs about {needed / memory.GIB:.1f} "
+                         f"GiB of memory, {available / memory.GIB:.1f} GiB are available; simulate shorter recordings "
+                         "(or many with datagen build)")
     scenario = default_scenario(machine, args.fault, fault)
     if args.virtual_sensor != "recovery" and args.fidelity != "cms":
         raise ValueError("--virtual-sensor: applies to --fidelity cms only")
@@ -363,37 +366,6 @@ def _check_output_file(path: Path, option: str, suffixes: set[str]) -> None:
         shown = ", ".join(sorted(suffixes)) if len(suffixes) < 4 else "e.g. .png, .pdf, .svg"
         raise ValueError(f"{option} {path}: the extension gives the file's format and must be {shown}, "
                          f"not {repr(path.suffix) if path.suffix else 'none'}")
-
-
-# float64 copies of each output channel (sensors and tacho) held at once, simulator and writer together
-# (about 19 bytes per sample and channel measured on the default machine), and the model beside them
-BYTES_PER_OUTPUT_SAMPLE = 3 * 8
-MODEL_BYTES = 512 * 2**20
-
-
-def _memory_needed(n_sensors: int, fs_out: float, duration_s: float) -> float:
-    """Peak bytes of simulating and writing one recording of ``duration_s`` (an upper estimate)."""
-    return MODEL_BYTES + duration_s * fs_out * (n_sensors + 1) * BYTES_PER_OUTPUT_SAMPLE
-
-
-def _memory_available() -> float | None:
-    """Bytes of memory available to a new allocation (Linux: MemAvailable; else the physical memory)."""
-    try:
-        with open("/proc/meminfo") as f:
-            return next(float(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:"))
-    except (OSError, StopIteration, ValueError):
-        pass
-    try:
-        return float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-    except (AttributeError, ValueError, OSError):
-        return None
-
-
-def _check_memory(duration_s: float, needed: float, available: float | None) -> None:
-    if available is not None and needed > available:
-        raise ValueError(f"--duration {duration_s:g}: a recording this long needs about {needed / 2**30:.1f} GiB of memory, "
-                         f"{available / 2**30:.1f} GiB are available; simulate shorter recordings (or many with "
-                         "datagen build)")
 
 
 def _summary(args: argparse.Namespace, machine: str, rec, wall: float) -> str:

@@ -116,9 +116,8 @@ def _with_indicators(frame, signals, info, progress: bool):
     names = indicator_names(info)
     if all(n in frame for n in names):
         return frame
-    rows = [recording_indicators(signals[sid][0], fs, signals[sid][1], info)
-            for sid, fs in bar_of(zip(frame["sample_id"], frame["fs_hz"]), total=len(frame), desc="indicators",
-                                  enabled=progress)]
+    with bar_of(zip(frame["sample_id"], frame["fs_hz"]), total=len(frame), desc="indicators", enabled=progress) as bar:
+        rows = [recording_indicators(signals[sid][0], fs, signals[sid][1], info) for sid, fs in bar]
     return frame.drop(columns=[n for n in names if n in frame]).join(pd.DataFrame(rows, index=frame.index))
 
 
@@ -176,8 +175,9 @@ def _psd_section(frame, signals, reference, out):
 def _statistics(frame, signals, geometry, progress: bool = False):
     """Realism statistics of each recording of ``frame`` (a row per recording, with ``label_name``), the
     envelope lines at each row's ``speed_hz`` when the bearing ``geometry`` is known."""
-    rows = [recording_statistics(signals[r.sample_id][0], r.fs_hz, fault_lines(geometry, r.speed_hz) if geometry else None)
-            for r in bar_of(frame.itertuples(), total=len(frame), desc="statistics", enabled=progress)]
+    with bar_of(frame.itertuples(), total=len(frame), desc="statistics", enabled=progress) as bar:
+        rows = [recording_statistics(signals[r.sample_id][0], r.fs_hz, fault_lines(geometry, r.speed_hz) if geometry
+                                     else None) for r in bar]
     return pd.DataFrame(rows, index=frame.index).assign(label_name=frame["label_name"])
 
 

@@ -9,7 +9,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # lowest first; a module may import its own layer and the layers before it
 LAYERS = [
-    {"datagen.units", "datagen.inputs", "datagen.progress"},
+    {"datagen.units", "datagen.inputs", "datagen.progress", "datagen.memory"},
     {"datagen.machines"},
     {"datagen.fe"},
     {"datagen.sim"},

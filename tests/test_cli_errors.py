@@ -191,6 +191,26 @@ def test_build_refuses_a_file_as_out(capsys, tmp_path, overwrite):
     assert tree(tmp_path) == {"notes.txt": b"mine"}
 
 
+def test_build_refuses_recordings_too_long_for_the_memory(capsys, tmp_path, monkeypatch):
+    """A huge duration_s is refused with the memory estimate before anything is written or simulated,
+    rather than a MemoryError in a worker; when one task fits but not the jobs at once, fewer --jobs."""
+    huge = tmp_path / "huge.yaml"
+    huge.write_text(TINY.read_text().replace("duration_s: 0.1", "duration_s: 100000"))
+    monkeypatch.setattr(rows, "simulate", None)  # never reached
+    code, _, err = run(capsys, "build", str(huge), "--out", str(tmp_path / "ds"), "--jobs", "2", "--quiet")
+    assert_one_line_error(code, err, "signal.duration_s: 100000 s recordings need about", "GiB of memory for 2 task(s)",
+                          "shorten signal.duration_s")
+    assert tree(tmp_path) == {"huge.yaml": huge.read_bytes()}
+
+    monkeypatch.setattr(runner.memory, "available_bytes", lambda: 1.5 * runner.memory.MODEL_BYTES)
+    code, _, err = run(capsys, "build", str(TINY), "--out", str(tmp_path / "ds"), "--jobs", "2", "--quiet")
+    assert_one_line_error(code, err, "0.8 GiB are available on this machine; use fewer --jobs")
+    assert not (tmp_path / "ds").exists()
+    monkeypatch.setattr(rows, "simulate", fake_simulate(lambda t, s: np.sin(300 * t), lambda s: {}))
+    code, _, err = run(capsys, "build", str(TINY), "--out", str(tmp_path / "ds"), "--jobs", "1", "--quiet")
+    assert code == 0, err
+
+
 def test_build_refuses_an_imported_dataset_as_out(capsys, imported):
     before = tree(imported)
     code, _, err = run(capsys, "build", str(TINY), "--out", str(imported), "--quiet")

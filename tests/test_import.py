@@ -9,6 +9,7 @@ import pytest
 import scipy.io
 import scipy.io.wavfile
 
+from datagen import progress
 from datagen.cli import main
 from datagen.dataset import storage
 from datagen.dataset.importers import Source, import_recordings, pick_signal, read_listing, read_variables
@@ -156,7 +157,8 @@ def test_adding_never_puts_a_recording_in_two_splits(tmp_path):
     assert len(json.loads((out / "dataset.json").read_text())["manifest"]["imports"]) == 3
 
 
-def test_cli(tmp_path, capsys):
+def test_cli(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(progress, "DELAY_S", 0)  # the bars show at once
     for i in range(2):
         mat_file(tmp_path / f"OuterRaceFault_{i}.mat", 4000, seed=i)
     files = [str(tmp_path / f"OuterRaceFault_{i}.mat") for i in range(2)]
@@ -165,6 +167,8 @@ def test_cli(tmp_path, capsys):
     assert main(base) == 2  # no label
     assert "no label" in capsys.readouterr().err and not (tmp_path / "real").exists()
     assert main(base[:1] + [str(tmp_path / "missing.mat")] + base[3:] + ["--label", "outer_race"]) == 2
+    err = capsys.readouterr().err  # the bar stopped by the error clears its line: the error is the one line left
+    assert err.count("\n") == 1 and err.split("\r")[-1].startswith("datagen: error: ") and "missing.mat" in err
     assert main(base + ["--label", "outer_race", "--fault-type", "bearing_outer_race", "--split", "test"]) == 0
     done = capsys.readouterr()
     assert "2 recording(s) imported" in done.out and "reading" in done.err and "file/s" in done.err  # the bar

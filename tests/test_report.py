@@ -8,6 +8,7 @@ import pytest
 import yaml
 from cli_runner import run
 
+from datagen import progress
 from datagen.dataset import runner, storage
 from datagen.dataset.manifest import ManifestError, manifest_from_dict, manifest_hash
 from datagen.dataset.rows import indicator_columns, make_row
@@ -117,7 +118,8 @@ def runs_dataset(tmp_path_factory):
     return root / "ds"
 
 
-def test_report_of_degradation_runs(runs_dataset, capsys):
+def test_report_of_degradation_runs(runs_dataset, capsys, monkeypatch):
+    monkeypatch.setattr(progress, "DELAY_S", 0)  # the bars show at once
     code, out, err = run(capsys, "report", str(runs_dataset))
     assert code == 0, err
     assert "statistics" in err and "rec/s" in err  # the progress bars of the passes over the recordings

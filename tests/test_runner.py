@@ -19,6 +19,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from datagen.cli import main
+from datagen import progress
 from datagen.dataset import runner, storage
 from datagen.dataset.manifest import load_manifest
 from datagen.dataset.sampling import plan
@@ -324,7 +325,8 @@ def corrupt_one_byte(shard: Path) -> None:
     shard.write_bytes(bytes(data))
 
 
-def test_verify(capsys, tmp_path, reference):
+def test_verify(capsys, tmp_path, reference, monkeypatch):
+    monkeypatch.setattr(progress, "DELAY_S", 0)  # the bars show at once
     out = tmp_path / "ds"
     shutil.copytree(reference, out)
     code, stdout, err = datagen(capsys, "verify", out)

@@ -350,7 +350,8 @@ def import_recordings(sources: list[Source], out, *, name: str | None = None, le
         raise ValueError(f"import: --length must be positive, not {length}")
     for s in sources:
         storage.shard_name(s.split, 0, 1)  # the split name rule
-    new = [recording_row(s, length) for s in bar_of(sources, desc="reading", unit="file", enabled=progress)]
+    with bar_of(sources, desc="reading", unit="file", enabled=progress) as bar:
+        new = [recording_row(s, length) for s in bar]
     ids = [r["sample_id"] for r in new]
     dup = sorted({i for i in ids if ids.count(i) > 1})
     if dup:

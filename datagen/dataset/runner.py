@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import joblib
 import numpy as np
 
+from .. import memory
 from ..progress import progress as bar_of
 from ..sim.simulate import SimulationError
 from . import storage
@@ -211,15 +212,24 @@ def _float32_signals(row: dict, sensors) -> dict:
 def build(manifest_path: str, out: str | None = None, jobs: int | None = None, backend: str = "loky",
           scheduler: str | None = None, overwrite: bool = False, fail_fast: bool = False,
           progress: bool = True) -> BuildSummary:
-    """Validate the manifest, then build (or complete) its dataset at ``out`` (default: its ``output``)."""
+    """Validate the manifest, then build (or complete) its dataset at ``out`` (default: its ``output``).
+    A build whose tasks would not fit in memory is refused (ValueError) before anything is written."""
     manifest = load_manifest(manifest_path)
     out = str(out or manifest.output).rstrip("/")
     digest = manifest_hash(manifest)
-    _prepare_output(out, digest, overwrite)
-    storage.write_text(f"{out}/{storage.BUILD_MANIFEST}", os.path.abspath(manifest_path))
-    storage.remove_temporaries(out)
     specs = plan(manifest)
     shards = shards_for(manifest, specs)
+    n_jobs = jobs or joblib.cpu_count()
+    with _backend(backend, scheduler) as pool:
+        check_memory(manifest, shards, *pool.memory(n_jobs))
+        _prepare_output(out, digest, overwrite)
+        storage.write_text(f"{out}/{storage.BUILD_MANIFEST}", os.path.abspath(manifest_path))
+        storage.remove_temporaries(out)
+        return _run(manifest, out, digest, specs, shards, n_jobs, fail_fast, progress)
+
+
+def _run(manifest, out, digest, specs, shards, n_jobs, fail_fast, progress) -> BuildSummary:
+    """The parts not written yet, in parallel; each shard joined once its parts are there; the index."""
     schema_args = shard_schema_args(manifest)
     schema = storage.row_schema(**schema_args)
     # done: the file and its summary (a kill between the two renames leaves a file without summary)
@@ -228,7 +238,6 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     todo = [s for s in shards if not (s.name in written and f"{s.name}.json" in built)]
     waiting = {s.name: {p.name for p in s.parts if not {p.name, f"{p.name}.json"} <= built} for s in todo}
     parts = [p for s in todo for p in s.parts if p.name in waiting[s.name]]
-    n_jobs = jobs or joblib.cpu_count()
     if manifest.fidelity == "cms" and parts:
         _prepare_cms(manifest, progress)
     t0 = time.perf_counter()
@@ -237,7 +246,7 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     for s in todo:
         if not waiting[s.name]:  # every part written by an earlier run
             join_parts(s, out, schema)
-    with _backend(backend, scheduler), bar_of(total=sum(len(p.specs) for p in parts), enabled=progress) as bar:
+    with bar_of(total=sum(len(p.specs) for p in parts), enabled=progress) as bar:
         tasks = (joblib.delayed(run_part)(p, out, schema_args, fail_fast, manifest.min_fault_visibility)
                  for p in parts)
         # batch_size=1: joblib's automatic batching would pull batch_size * n_jobs tasks at once when the
@@ -257,6 +266,24 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
                         len(specs) - sum(len(p.specs) for p in parts), sum(len(s["errors"]) for s in summaries),
                         wall, sum(r["seconds"] for r in results), n_jobs,
                         tuple(visibility_warnings(manifest, summaries)))
+
+
+def check_memory(manifest, shards: list[Shard], slots: int, available: float | None, where: str) -> None:
+    """Refuse (ValueError naming ``signal.duration_s``) a build whose tasks at once need more memory than
+    ``available`` (``where``: to whom): ``slots`` tasks in parallel, each simulating one recording
+    (:func:`datagen.memory.recording_bytes`) beside the float32 rows of its part."""
+    if available is None:
+        return
+    row = 4 * _n_samples(manifest) * (len(manifest.sensors) + 1)
+    part = max(len(p.specs) for s in shards for p in s.parts) * row
+    task = memory.recording_bytes(len(manifest.sensors), manifest.signal_fs, manifest.duration_s) + part
+    at_once = min(slots, sum(len(s.parts) for s in shards))
+    if at_once * task > available:
+        fix = "use fewer --jobs" if task <= available else "shorten signal.duration_s"
+        raise ValueError(f"signal.duration_s: {manifest.duration_s:g} s recordings need about "
+                         f"{at_once * task / memory.GIB:.1f} GiB of memory for {at_once} task(s) at once "
+                         f"({task / memory.GIB:.1f} GiB each: one recording simulated and its part of a shard), "
+                         f"{available / memory.GIB:.1f} GiB are available {where}; {fix}")
 
 
 def shard_schema_args(manifest) -> dict:
@@ -340,6 +367,15 @@ class _backend:
             self.config.__enter__()
         return self
 
+    def memory(self, n_jobs: int) -> tuple[int, float | None, str]:
+        """``(tasks at once, bytes available to them, to whom)``: loky's jobs share this machine's memory;
+        a Dask task has the smallest worker's memory limit shared by its threads (None: no limit)."""
+        if self.client is None:
+            return n_jobs, memory.available_bytes(), "on this machine"
+        workers = self.client.scheduler_info()["workers"].values()
+        limits = [w["memory_limit"] / max(1, w["nthreads"]) for w in workers if w.get("memory_limit")]
+        return 1, (min(limits) if limits else None), "to a task of the smallest Dask worker"
+
     def __exit__(self, *exc):
         if self.config is not None:
             self.config.__exit__(*exc)
@@ -379,18 +415,19 @@ def verify(out: str, n_resimulate: int = 3, seed: int = 0, progress: bool = True
     except OSError as e:
         return problems + [str(e)]
     chosen = np.random.default_rng(seed).choice(len(ids), size=min(n_resimulate, len(ids)), replace=False)
-    for i in bar_of(sorted(chosen), desc="simulated again", enabled=progress):
-        try:
-            stored = ds.row(ids[i])
-        except OSError as e:  # CorruptShardError names the shard
-            problems.append(f"{ids[i]}: {e}")
-            continue
-        fresh = make_row(sample(manifest, stored["index"]), tuple(manifest.sensors), indicators=manifest.indicators)
-        for col, value in fresh.items():
-            same = np.array_equal(stored[col], np.asarray(value, dtype=np.float32)) if isinstance(value, np.ndarray) \
-                else stored[col] == value or _both_nan(stored[col], value)
-            if not same:
-                problems.append(f"{ids[i]}: column {col} differs from a new simulation")
+    with bar_of(sorted(chosen), desc="simulated again", enabled=progress) as bar:
+        for i in bar:
+            try:
+                stored = ds.row(ids[i])
+            except OSError as e:  # CorruptShardError names the shard
+                problems.append(f"{ids[i]}: {e}")
+                continue
+            fresh = make_row(sample(manifest, stored["index"]), tuple(manifest.sensors), indicators=manifest.indicators)
+            for col, value in fresh.items():
+                same = np.array_equal(stored[col], np.asarray(value, dtype=np.float32)) if isinstance(value, np.ndarray) \
+                    else stored[col] == value or _both_nan(stored[col], value)
+                if not same:
+                    problems.append(f"{ids[i]}: column {col} differs from a new simulation")
     return problems
 
 

@@ -751,10 +751,11 @@ def verify_checksums(out, progress: bool = False) -> list[str]:
     problems = []
     listed = {s["path"]: s for s in index.get("shards", [])}
     present = {f"data/{i.base_name}": i for i in _list(fs, _join(root, "data"))}
-    for rel, s in bar_of(listed.items(), total=len(listed), desc="checksums", unit="shard", enabled=progress):
-        problem = shard_problem(fs, present.get(rel) or fs.get_file_info(_join(root, rel)), s)
-        if problem:
-            problems.append(f"missing: {rel}" if problem == "missing" else f"modified: {rel} ({problem})")
+    with bar_of(listed.items(), total=len(listed), desc="checksums", unit="shard", enabled=progress) as bar:
+        for rel, s in bar:
+            problem = shard_problem(fs, present.get(rel) or fs.get_file_info(_join(root, rel)), s)
+            if problem:
+                problems.append(f"missing: {rel}" if problem == "missing" else f"modified: {rel} ({problem})")
     for rel in sorted(set(present) - set(listed)):
         problems.append(f"extra: {rel}")
     return problems

@@ -156,6 +156,37 @@ def done_parts(out: Path) -> list[str]:
     return sorted(p.name for p in (out / ".build").glob("*.part-*.parquet") if p.with_name(p.name + ".json").exists())
 
 
+def test_a_dask_worker_killed_mid_build_and_the_build_still_completes_byte_identical(tmp_path, slow_reference):
+    """A LocalCluster of two worker processes; once the build has written parts, one worker is killed with
+    SIGKILL: the scheduler gives its task to a worker again and the dataset equals the undisturbed one."""
+    distributed = pytest.importorskip("dask.distributed")
+    out = tmp_path / "dask-killed"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster.scheduler_address) as client:
+        pids = client.run(os.getpid)
+        cmd = [*DATAGEN, "build", str(SLOW), "--out", str(out), "--jobs", "2", "--quiet", "--backend", "dask",
+               "--scheduler", cluster.scheduler_address]
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline and proc.poll() is None and len(done_parts(out)) < 2:
+                time.sleep(0.02)
+            assert proc.poll() is None, f"the build ended before a worker could be killed: {proc.communicate()}"
+            assert len(done_parts(out)) < 16
+            killed = next(iter(pids.values()))
+            os.kill(killed, signal.SIGKILL)
+            stdout, stderr = proc.communicate(timeout=240)
+            assert killed not in client.run(os.getpid).values()  # the nanny started another worker in its place
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    assert proc.returncode == 0, stderr
+    assert "16 recordings" in stdout and "0 failed" in stdout
+    assert_no_leftovers(out)
+    assert_same_files(out, slow_reference)
+
+
 def assert_no_leftovers(out: Path) -> None:
     left = [str(p.relative_to(out)) for p in out.rglob("*") if p.name.endswith(".tmp") or ".build" in p.parts]
     assert not left, f"temporary files left: {left}"

@@ -151,7 +151,7 @@ def test_an_unfinished_build_says_how_to_finish_it(capsys, tmp_path, monkeypatch
     before = tree(out)
     for command in ("inspect", "verify"):
         code, stdout, err = run(capsys, command, str(out))
-        assert_one_line_error(code, err, "an unfinished build (0 shard(s) written",
+        assert_one_line_error(code, err, "an unfinished build (no dataset.json yet)",
                               f"run `datagen build {TINY} --out {out}` again to finish it")
         assert stdout == "" and tree(out) == before
     monkeypatch.setattr(runner, "run_part", real)

@@ -537,11 +537,12 @@ class Manifest:
                  f"  {self.n_samples} recordings in {len(self.classes)} classes"
                  + (f" ({self.progression.runs} degradation runs)" if self.progression else "") + ", "
                  f"{len(self.randomize)} randomized machine parameters; output {self.output}",
-                 f"  {'class':<{width}}  label  " + "  ".join(f"{s:>6}" for s in splits)]
+                 f"  {'class':<{width}}  label  " + "  ".join(f"{s:>{max(6, len(s))}}" for s in splits)]
         for c in self.classes:
-            lines.append(f"  {c.name:<{width}}  {c.label:>5}  " + "  ".join(f"{counts[c.name][s]:>6}" for s in splits))
+            lines.append(f"  {c.name:<{width}}  {c.label:>5}  "
+                         + "  ".join(f"{counts[c.name][s]:>{max(6, len(s))}}" for s in splits))
         totals = {s: sum(counts[c.name][s] for c in self.classes) for s in splits}
-        lines.append(f"  {'total':<{width}}         " + "  ".join(f"{totals[s]:>6}" for s in splits))
+        lines.append(f"  {'total':<{width}}         " + "  ".join(f"{totals[s]:>{max(6, len(s))}}" for s in splits))
         lines.append(f"  manifest hash {self.hash}")
         return "\n".join(lines)
 

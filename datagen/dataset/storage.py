@@ -1017,8 +1017,7 @@ def _refuse_non_dataset(fs: pafs.FileSystem, root: str, shown: str) -> None:
         raise DatasetError(f"{shown}: a file, not a dataset folder")
     if exists_in(fs, root, BUILD_MARKER) and not exists_in(fs, root, "dataset.json"):
         manifest = _read(fs, _join(root, BUILD_MANIFEST)).strip() if exists_in(fs, root, BUILD_MANIFEST) else "MANIFEST"
-        written = len(_scan_shards(fs, root)[0])
-        raise DatasetError(f"{shown}: an unfinished build ({written} shard(s) written, no dataset.json yet); "
+        raise DatasetError(f"{shown}: an unfinished build (no dataset.json yet); "
                            f"run `datagen build {manifest} --out {shown}` again to finish it")
 
 

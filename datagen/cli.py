@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
 
-from . import __version__
+from . import __version__, memory
 from .machines.load import MachineError, describe_machine, list_presets, load_machine
 from .sim.scenario import FAULT_TYPES, FIDELITIES, VIRTUAL_SENSORS
 
@@ -142,6 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
     verify.add_argument("path", metavar="DIR_OR_URL")
     verify.add_argument("--resimulate", type=_non_negative_int, default=3, metavar="N",
                         help="rows to simulate again (default: %(default)s)")
+    verify.add_argument("--quiet", action="store_true", help="no progress bar")
     verify.set_defaults(command=_verify)
 
     report = commands.add_parser(
@@ -155,6 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--out", metavar="DIR", help="output folder (default: DIR/report)")
     report.add_argument("--max-per-class", type=_positive_int, default=20, metavar="N",
                         help="recordings read per class (default: %(default)s)")
+    report.add_argument("--quiet", action="store_true", help="no progress bar")
     report.set_defaults(command=_report)
 
     real = commands.add_parser(
@@ -199,7 +200,8 @@ def build_parser() -> argparse.ArgumentParser:
     imp.add_argument("--list", dest="listing", metavar="LISTING", help="CSV or YAML listing, one recording per line")
     imp.add_argument("--out", required=True, metavar="DIR_OR_URL")
     imp.add_argument("--label", help="class name of the files (a listing's label column overrides it)")
-    imp.add_argument("--split", default="test", help="split of the files (default: %(default)s)")
+    imp.add_argument("--split", default="test", help="split of the files: train, validation (or val), test or "
+                     "another name (default: %(default)s)")
     imp.add_argument("--fs", type=_positive_float, metavar="HZ", help="sample rate (or --fs-key, or the WAV header)")
     imp.add_argument("--fs-key", metavar="KEY", help="variable holding the sample rate, e.g. bearing.sr")
     imp.add_argument("--speed-hz", type=_positive_float, metavar="HZ", help="shaft speed")
@@ -215,6 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     imp.add_argument("--sensor", default="measured", help="sensor name in the schema (default: %(default)s)")
     imp.add_argument("--name", help="dataset name (default: the folder name)")
     imp.add_argument("--overwrite", action="store_true", help="replace recordings whose sample_id is already there")
+    imp.add_argument("--quiet", action="store_true", help="no progress bar")
     imp.set_defaults(command=_import)
     return parser
 
@@ -228,7 +231,7 @@ def _import(args: argparse.Namespace) -> int:
     sources = sources_from(args.files, args.listing, defaults)
     try:
         s = import_recordings(sources, args.out, name=args.name, length=args.length, sensor=args.sensor,
-                              overwrite=args.overwrite)
+                              overwrite=args.overwrite, progress=not args.quiet)
     except OSError as e:
         print(f"datagen: cannot write: {e}", file=sys.stderr)
         return 1
@@ -264,7 +267,7 @@ def _verify(args: argparse.Namespace) -> int:
     from .dataset.runner import resimulates, verify
     from .dataset.storage import open_dataset
 
-    problems = verify(args.path, args.resimulate)  # DatasetError (exit 2) for what is not a dataset
+    problems = verify(args.path, args.resimulate, progress=not args.quiet)  # DatasetError (exit 2): not a dataset
     for p in problems:
         print(p)
     built = resimulates(open_dataset(args.path, checksums=False).info)
@@ -277,7 +280,7 @@ def _verify(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     from .report import write_report
 
-    index = write_report(args.path, args.out, args.max_per_class)
+    index = write_report(args.path, args.out, args.max_per_class, progress=not args.quiet)
     print(f"wrote {index} and its figures")
     return 0
 
@@ -316,8 +319,12 @@ def _simulate(args: argparse.Namespace) -> int:
 
         _check_output_file(args.plot, "--plot", {f".{e}" for e in Figure().canvas.get_supported_filetypes()})
     machine = load_machine(args.machine, machine_overrides)
-    _check_memory(args.duration, _memory_needed(len(machine.sensors), machine.operating.fs_out, args.duration),
-                  _memory_available())
+    needed, available = memory.recording_bytes(len(machine.sensors), machine.operating.fs_out, args.duration), \
+        memory.available_bytes()
+    if available is not None and needed > available:
+        raise ValueError(f"--duration {args.duration:g}: a recording this long needs about {needed / memory.GIB:.1f} "
+                         f"GiB of memory, {available / memory.GIB:.1f} GiB are available; simulate shorter recordings "
+                         "(or many with datagen build)")
     scenario = default_scenario(machine, args.fault, fault)
     if args.virtual_sensor != "recovery" and args.fidelity != "cms":
         raise ValueError("--virtual-sensor: applies to --fidelity cms only")
@@ -359,37 +366,6 @@ def _check_output_file(path: Path, option: str, suffixes: set[str]) -> None:
         shown = ", ".join(sorted(suffixes)) if len(suffixes) < 4 else "e.g. .png, .pdf, .svg"
         raise ValueError(f"{option} {path}: the extension gives the file's format and must be {shown}, "
                          f"not {repr(path.suffix) if path.suffix else 'none'}")
-
-
-# float64 copies of each output channel (sensors and tacho) held at once, simulator and writer together
-# (about 19 bytes per sample and channel measured on the default machine), and the model beside them
-BYTES_PER_OUTPUT_SAMPLE = 3 * 8
-MODEL_BYTES = 512 * 2**20
-
-
-def _memory_needed(n_sensors: int, fs_out: float, duration_s: float) -> float:
-    """Peak bytes of simulating and writing one recording of ``duration_s`` (an upper estimate)."""
-    return MODEL_BYTES + duration_s * fs_out * (n_sensors + 1) * BYTES_PER_OUTPUT_SAMPLE
-
-
-def _memory_available() -> float | None:
-    """Bytes of memory available to a new allocation (Linux: MemAvailable; else the physical memory)."""
-    try:
-        with open("/proc/meminfo") as f:
-            return next(float(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:"))
-    except (OSError, StopIteration, ValueError):
-        pass
-    try:
-        return float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-    except (AttributeError, ValueError, OSError):
-        return None
-
-
-def _check_memory(duration_s: float, needed: float, available: float | None) -> None:
-    if available is not None and needed > available:
-        raise ValueError(f"--duration {duration_s:g}: a recording this long needs about {needed / 2**30:.1f} GiB of memory, "
-                         f"{available / 2**30:.1f} GiB are available; simulate shorter recordings (or many with "
-                         "datagen build)")
 
 
 def _summary(args: argparse.Namespace, machine: str, rec, wall: float) -> str:

@@ -133,10 +133,10 @@ def test_training_refuses_an_altered_shard(capsys, tmp_path):
 
 
 def test_an_unfinished_build_says_how_to_finish_it(capsys, tmp_path, monkeypatch):
-    """A build stopped after two of its nine shards: inspect and verify refuse it with the command that
+    """A build stopped after two of its nine parts: inspect and verify refuse it with the command that
     finishes it; that command does, and the dataset then inspects."""
     monkeypatch.setattr(rows, "simulate", fake_simulate(lambda t, s: np.sin(300 * t), lambda s: {}))
-    real, done = runner.run_shard, []
+    real, done = runner.run_part, []
 
     def stopped_after_two(*args, **kwargs):
         if len(done) == 2:
@@ -144,17 +144,17 @@ def test_an_unfinished_build_says_how_to_finish_it(capsys, tmp_path, monkeypatch
         done.append(args[0].name)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(runner, "run_shard", stopped_after_two)
+    monkeypatch.setattr(runner, "run_part", stopped_after_two)
     out = tmp_path / "ds"
     build = ["build", str(TINY), "--out", str(out), "--jobs", "1", "--quiet"]
     assert run(capsys, *build)[0] == 130
     before = tree(out)
     for command in ("inspect", "verify"):
         code, stdout, err = run(capsys, command, str(out))
-        assert_one_line_error(code, err, "an unfinished build (2 shard(s) written",
+        assert_one_line_error(code, err, "an unfinished build (no dataset.json yet)",
                               f"run `datagen build {TINY} --out {out}` again to finish it")
         assert stdout == "" and tree(out) == before
-    monkeypatch.setattr(runner, "run_shard", real)
+    monkeypatch.setattr(runner, "run_part", real)
     assert run(capsys, *build)[0] == 0
     code, stdout, _ = run(capsys, "inspect", str(out))
     assert code == 0 and "total: 9 rows" in stdout
@@ -189,6 +189,26 @@ def test_build_refuses_a_file_as_out(capsys, tmp_path, overwrite):
     code, _, err = run(capsys, "build", str(TINY), "--out", str(target), "--quiet", *overwrite)
     assert_one_line_error(code, err, f"{target}: a file, not a folder")
     assert tree(tmp_path) == {"notes.txt": b"mine"}
+
+
+def test_build_refuses_recordings_too_long_for_the_memory(capsys, tmp_path, monkeypatch):
+    """A huge duration_s is refused with the memory estimate before anything is written or simulated,
+    rather than a MemoryError in a worker; when one task fits but not the jobs at once, fewer --jobs."""
+    huge = tmp_path / "huge.yaml"
+    huge.write_text(TINY.read_text().replace("duration_s: 0.1", "duration_s: 100000"))
+    monkeypatch.setattr(rows, "simulate", None)  # never reached
+    code, _, err = run(capsys, "build", str(huge), "--out", str(tmp_path / "ds"), "--jobs", "2", "--quiet")
+    assert_one_line_error(code, err, "signal.duration_s: 100000 s recordings need about", "GiB of memory for 2 task(s)",
+                          "shorten signal.duration_s")
+    assert tree(tmp_path) == {"huge.yaml": huge.read_bytes()}
+
+    monkeypatch.setattr(runner.memory, "available_bytes", lambda: 1.5 * runner.memory.MODEL_BYTES)
+    code, _, err = run(capsys, "build", str(TINY), "--out", str(tmp_path / "ds"), "--jobs", "2", "--quiet")
+    assert_one_line_error(code, err, "0.8 GiB are available on this machine; use fewer --jobs")
+    assert not (tmp_path / "ds").exists()
+    monkeypatch.setattr(rows, "simulate", fake_simulate(lambda t, s: np.sin(300 * t), lambda s: {}))
+    code, _, err = run(capsys, "build", str(TINY), "--out", str(tmp_path / "ds"), "--jobs", "1", "--quiet")
+    assert code == 0, err
 
 
 def test_build_refuses_an_imported_dataset_as_out(capsys, imported):

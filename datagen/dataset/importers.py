@@ -26,7 +26,7 @@ lands in two splits. Everything is read and checked before anything is written.
 
 A listing (CSV or YAML list of mappings) gives one recording per line: ``file`` (relative to the
 listing) and any of ``label split fs_hz speed_hz load_nm format key fs_key channel tacho_key fault_type
-scale sample_id``; other columns are kept in ``params.metadata``. Values missing from a line come from
+scale sample_id``; other columns are kept in ``params.metadata``. A split ``val`` is written as ``validation``. Values missing from a line come from
 the command line.
 """
 from __future__ import annotations
@@ -43,10 +43,11 @@ from pathlib import Path
 import numpy as np
 
 from ..inputs import YAMLProblem, read_yaml
+from ..progress import progress as bar_of
 from . import storage
+from .spec import split_name
 
 FORMATS = {".csv": "csv", ".txt": "csv", ".mat": "mat", ".wav": "wav", ".npy": "npy", ".npz": "npz"}
-SHARD_BYTES = 256e6
 SOURCE = storage.IMPORTED
 
 
@@ -311,7 +312,7 @@ def recording_row(src: Source, length: int | None = None) -> dict:
               "imported_by": SOURCE, "metadata": src.metadata}
     if length is not None:
         params["source"]["length"] = {"cut": max(0, n - length), "padded": max(0, length - n)}
-    return {"sample_id": src.sample_id or path.stem, "split": src.split, "label_name": src.label,
+    return {"sample_id": src.sample_id or path.stem, "split": split_name(src.split), "label_name": src.label,
             "fault_type": src.fault_type, "fault_component": "none" if healthy else "unknown",
             "fault_extent": "none" if healthy else "unknown",
             **{k: 0.0 for k in ("fault_size_mm", "fault_depth_mm", "fault_severity")},
@@ -334,20 +335,23 @@ def _existing(out) -> tuple[list[dict], dict, object]:
     rows = []
     for i in range(table.num_rows):
         rows.append({c: (v[0][v[1][i]:v[1][i + 1]] if c in signals else v[i]) for c, v in columns.items()})
+        rows[-1]["split"] = split_name(rows[-1]["split"])  # a dataset imported as "val" is rewritten as "validation"
     return rows, ds.info, ds.schema
 
 
 def import_recordings(sources: list[Source], out, *, name: str | None = None, length: int | None = None,
-                      sensor: str = "measured", overwrite: bool = False) -> dict:
+                      sensor: str = "measured", overwrite: bool = False, progress: bool = True) -> dict:
     """Convert ``sources`` into (or add them to) the dataset at ``out``; returns a summary
-    ``{"out", "imported", "replaced", "rows", "splits", "label_names", "metadata_columns"}``."""
+    ``{"out", "imported", "replaced", "rows", "splits", "label_names", "metadata_columns"}``.
+    ``progress``: a bar over the files read."""
     if not sources:
         raise ValueError("import: no files")
     if length is not None and length < 1:
         raise ValueError(f"import: --length must be positive, not {length}")
     for s in sources:
         storage.shard_name(s.split, 0, 1)  # the split name rule
-    new = [recording_row(s, length) for s in sources]
+    with bar_of(sources, desc="reading", unit="file", enabled=progress) as bar:
+        new = [recording_row(s, length) for s in bar]
     ids = [r["sample_id"] for r in new]
     dup = sorted({i for i in ids if ids.count(i) > 1})
     if dup:
@@ -396,7 +400,7 @@ def import_recordings(sources: list[Source], out, *, name: str | None = None, le
 
 
 def _write_splits(out, rows: list[dict], schema) -> list[str]:
-    """Write every split's rows as shards of at most ``SHARD_BYTES`` of signal, delete the other shard
+    """Write every split's rows as shards of at most ``storage.SHARD_BYTES`` of signal, delete the other shard
     files of ``out/data``; returns the splits."""
     splits = list(dict.fromkeys(r["split"] for r in rows))
     paths = []
@@ -405,7 +409,7 @@ def _write_splits(out, rows: list[dict], schema) -> list[str]:
         chunks, size = [[]], 0
         for r in part:
             b = 4 * (len(r["accel"]) + len(r["tacho"]))
-            if chunks[-1] and size + b > SHARD_BYTES:
+            if chunks[-1] and size + b > storage.SHARD_BYTES:
                 chunks.append([])
                 size = 0
             chunks[-1].append(r)

@@ -1,13 +1,17 @@
 """``datagen build``: run a plan in parallel with joblib (local processes or a Dask cluster) and write
 its shards, resumably and reproducibly.
 
-* Shards are fixed by the manifest alone (split, rows per shard), never by the job count, so the
-  dataset is the same bit for bit whatever the backend, the number of jobs or the order.
-* A task is one shard: the worker simulates its rows and writes the shard itself (under a temporary
-  name, then renamed), returning only a small summary; at most ``2 * jobs`` tasks are in flight, so
-  memory stays flat however large the dataset.
-* Resume: a shard file that exists is complete (the rename is atomic); its summary lies beside it in
-  ``.build/``. Rerunning the same command completes an interrupted build.
+* Shards and their parts are fixed by the manifest alone, never by the job count, so the dataset is the
+  same bit for bit whatever the backend, the number of jobs or the order. A split's shards hold about
+  ``storage.SHARD_BYTES`` of signals each (one at least); a shard is a run of parts, each at most
+  ``storage.ROW_GROUP_BYTES`` of signals and at least ``MIN_PARTS_PER_SPLIT`` in a split that has the
+  recordings, so that small datasets keep their parallelism in few files.
+* A task is one part: the worker simulates its rows and writes them as a one-row-group file in
+  ``.build/`` (under a temporary name, then renamed), returning only a small summary; at most
+  ``2 * jobs`` tasks are in flight, so memory stays flat however large the dataset. When every part of
+  a shard is there, this process joins them, row group after row group, into the shard.
+* Resume: a part or shard file that exists is complete (the rename is atomic); its summary lies beside
+  it in ``.build/``. Rerunning the same command completes an interrupted build.
 * A sample whose simulation fails goes to ``errors.jsonl`` with its parameters and seed; the build
   goes on (``fail_fast`` stops it). So does a recording of a fault class whose ``fault_visibility``
   is below the manifest's ``min_fault_visibility`` (its label is not visible in its signal).
@@ -27,6 +31,8 @@ from dataclasses import dataclass
 import joblib
 import numpy as np
 
+from .. import memory
+from ..progress import progress as bar_of
 from ..sim.simulate import SimulationError
 from . import storage
 from .manifest import load_manifest, manifest_from_dict
@@ -35,8 +41,7 @@ from .sampling import manifest_hash, plan, sample
 from .spec import SampleSpec
 
 VISIBILITY_WARNING = 0.01  # median fault_visibility of a fault class below which the build warns
-TARGET_SHARD_BYTES = 64e6  # float32 signals per shard: what a worker holds before writing
-MIN_SHARDS_PER_SPLIT = 8  # parallelism and progress granularity for small datasets
+MIN_PARTS_PER_SPLIT = 8  # tasks of a split with that many recordings: parallelism and progress granularity
 
 
 class BuildError(RuntimeError):
@@ -53,11 +58,25 @@ class FaultNotVisible(ValueError):
 
 
 @dataclass(frozen=True)
+class Part:
+    """One task: consecutive recordings of a shard, simulated by one worker and written as one row group."""
+
+    shard: str  # the shard's file name
+    index: int  # the part's position in its shard
+    specs: tuple[SampleSpec, ...]
+
+    @property
+    def name(self) -> str:
+        """The part's file name in ``.build/``."""
+        return f"{self.shard}.part-{self.index:05d}.parquet"
+
+
+@dataclass(frozen=True)
 class Shard:
     split: str
     index: int
     count: int
-    specs: tuple[SampleSpec, ...]
+    parts: tuple[Part, ...]
 
     @property
     def name(self) -> str:
@@ -69,7 +88,7 @@ class BuildSummary:
     out: str
     samples: int
     written: int
-    kept_shards: int
+    kept: int  # recordings (failed ones included) kept from an earlier run of the same build
     errors: int
     wall_s: float
     simulate_s: float  # worker time spent in tasks (simulation and writing)
@@ -81,30 +100,35 @@ class BuildSummary:
         busy = self.simulate_s / (self.wall_s * self.jobs) if self.wall_s > 0 else 0.0
         return (f"{self.samples} recordings in {self.out}: {self.written} simulated now in {self.wall_s:.1f} s "
                 f"({rate:.2f}/s, {rate * 3600:.0f} per hour on {self.jobs} job(s), workers busy {busy:.0%}), "
-                f"{self.kept_shards} shard(s) kept from an earlier run, {self.errors} failed sample(s)"
+                f"{self.kept} recording(s) kept from an earlier run, {self.errors} failed sample(s)"
                 + (" (see errors.jsonl)" if self.errors else ""))
 
 
 def shards_for(manifest, specs: list[SampleSpec]) -> list[Shard]:
-    """Shards per split in sample order: about 64 MB of signals each (so a worker's memory is bounded
-    whatever the dataset size), at least eight per split when the split has that many recordings."""
-    n_values = _n_samples(manifest) * (len(manifest.sensors) + 1)
-    per_shard_bytes = max(int(TARGET_SHARD_BYTES // (4 * n_values)), 1)
+    """Shards per split in sample order, and their parts: about ``storage.SHARD_BYTES`` of float32 signals
+    per shard (at least one shard per split), parts of at most ``storage.ROW_GROUP_BYTES`` (so a worker's
+    memory is bounded whatever the dataset size) and at least ``MIN_PARTS_PER_SPLIT`` per split when the
+    split has that many recordings; the parts are shared out evenly between a split's shards."""
+    row_bytes = 4 * _n_samples(manifest) * (len(manifest.sensors) + 1)
+    per_part = max(int(storage.ROW_GROUP_BYTES // row_bytes), 1)
     out = []
     for split in dict.fromkeys(s.split for s in specs):
         rows = [s for s in specs if s.split == split]
-        size = max(1, min(per_shard_bytes, math.ceil(len(rows) / MIN_SHARDS_PER_SPLIT)))
-        n = math.ceil(len(rows) / size)
-        out += [Shard(split, i, n, tuple(rows[i * size:(i + 1) * size])) for i in range(n)]
+        size = max(1, min(per_part, math.ceil(len(rows) / MIN_PARTS_PER_SPLIT)))
+        parts = [tuple(rows[i:i + size]) for i in range(0, len(rows), size)]
+        n = min(len(parts), max(1, math.ceil(len(rows) * row_bytes / storage.SHARD_BYTES)))
+        for i in range(n):
+            name = Shard(split, i, n, ()).name
+            mine = parts[i * len(parts) // n:(i + 1) * len(parts) // n]
+            out.append(Shard(split, i, n, tuple(Part(name, k, p) for k, p in enumerate(mine))))
     return out
 
 
-def run_shard(shard: Shard, out: str, schema_args: dict, fail_fast: bool,
-              min_visibility: float | None = None) -> dict:
-    """Worker task: simulate the shard's rows, write the shard, return its summary (no signals)."""
+def run_part(part: Part, out: str, schema_args: dict, fail_fast: bool, min_visibility: float | None = None) -> dict:
+    """Worker task: simulate the part's rows, write them to ``.build/``, return its summary (no signals)."""
     t0 = time.perf_counter()
     rows, errors = [], []
-    for spec in shard.specs:
+    for spec in part.specs:
         try:
             row = make_row(spec, schema_args["sensors"], indicators=bool(schema_args["extra_columns"]))
             require_visible(spec, row["fault_visibility"], min_visibility)
@@ -118,13 +142,27 @@ def run_shard(shard: Shard, out: str, schema_args: dict, fail_fast: bool,
                            "label_name": spec.label_name, "machine": spec.machine,
                            "machine_overrides": spec.machine_overrides,
                            "scenario": json.loads(json.dumps(dataclasses.asdict(spec.scenario), default=str))})
-    storage.write_shard(f"{out}/data/{shard.name}", rows, storage.row_schema(**schema_args))
-    summary = {"shard": shard.name, "split": shard.split, "rows": len(rows),
-               "labels": [r["label"] for r in rows], "fault_visibility": [r["fault_visibility"] for r in rows],
-               "errors": errors}
-    storage.write_text(f"{out}/.build/{shard.name}.json", json.dumps(summary, sort_keys=True))
+    storage.write_shard(f"{out}/.build/{part.name}", rows, storage.row_schema(**schema_args),
+                        row_group_rows=max(1, len(rows)))
+    summary = {"shard": part.shard, "part": part.name, "rows": len(rows), "labels": [r["label"] for r in rows],
+               "fault_visibility": [r["fault_visibility"] for r in rows], "errors": errors}
+    storage.write_text(f"{out}/.build/{part.name}.json", json.dumps(summary, sort_keys=True))
     summary["seconds"] = time.perf_counter() - t0
     return summary
+
+
+def join_parts(shard: Shard, out: str, schema) -> None:
+    """Write the shard from its parts in ``.build/`` (one row group each, in order) and its summary beside
+    them, then delete the parts."""
+    parts = [f"{out}/.build/{p.name}" for p in shard.parts]
+    storage.write_row_groups(f"{out}/data/{shard.name}", (storage.read_shard(p) for p in parts), schema)
+    summaries = [json.loads(storage.read_text(f"{p}.json")) for p in parts]
+    summary = {"shard": shard.name, "split": shard.split, "rows": sum(s["rows"] for s in summaries),
+               **{k: [v for s in summaries for v in s[k]] for k in ("labels", "fault_visibility", "errors")}}
+    storage.write_text(f"{out}/.build/{shard.name}.json", json.dumps(summary, sort_keys=True))
+    for p in parts:
+        storage.remove_tree(p)
+        storage.remove_tree(f"{p}.json")
 
 
 def require_visible(spec: SampleSpec, visibility: float, minimum: float | None) -> None:
@@ -174,45 +212,83 @@ def _float32_signals(row: dict, sensors) -> dict:
 def build(manifest_path: str, out: str | None = None, jobs: int | None = None, backend: str = "loky",
           scheduler: str | None = None, overwrite: bool = False, fail_fast: bool = False,
           progress: bool = True) -> BuildSummary:
-    """Validate the manifest, then build (or complete) its dataset at ``out`` (default: its ``output``)."""
+    """Validate the manifest, then build (or complete) its dataset at ``out`` (default: its ``output``).
+    A build whose tasks would not fit in memory is refused (ValueError) before anything is written."""
     manifest = load_manifest(manifest_path)
     out = str(out or manifest.output).rstrip("/")
     digest = manifest_hash(manifest)
-    _prepare_output(out, digest, overwrite)
-    storage.write_text(f"{out}/{storage.BUILD_MANIFEST}", os.path.abspath(manifest_path))
-    storage.remove_temporaries(out)
     specs = plan(manifest)
     shards = shards_for(manifest, specs)
-    schema_args = shard_schema_args(manifest)
-    # done: the shard and its summary (a kill between the two renames leaves a shard without summary)
-    todo = [s for s in shards if not (storage.exists(f"{out}/data/{s.name}")
-                                      and storage.exists(f"{out}/.build/{s.name}.json"))]
     n_jobs = jobs or joblib.cpu_count()
-    if manifest.fidelity == "cms" and todo:
+    with _backend(backend, scheduler) as pool:
+        check_memory(manifest, shards, *pool.memory(n_jobs))
+        _prepare_output(out, digest, overwrite)
+        storage.write_text(f"{out}/{storage.BUILD_MANIFEST}", os.path.abspath(manifest_path))
+        storage.remove_temporaries(out)
+        return _run(manifest, out, digest, specs, shards, n_jobs, fail_fast, progress)
+
+
+def _run(manifest, out, digest, specs, shards, n_jobs, fail_fast, progress) -> BuildSummary:
+    """The parts not written yet, in parallel; each shard joined once its parts are there; the index."""
+    schema_args = shard_schema_args(manifest)
+    schema = storage.row_schema(**schema_args)
+    # done: the file and its summary (a kill between the two renames leaves a file without summary)
+    built = set(storage.listdir(f"{out}/.build"))
+    written = set(storage.listdir(f"{out}/data"))
+    todo = [s for s in shards if not (s.name in written and f"{s.name}.json" in built)]
+    waiting = {s.name: {p.name for p in s.parts if not {p.name, f"{p.name}.json"} <= built} for s in todo}
+    parts = [p for s in todo for p in s.parts if p.name in waiting[s.name]]
+    if manifest.fidelity == "cms" and parts:
         _prepare_cms(manifest, progress)
     t0 = time.perf_counter()
     results = []
-    with _backend(backend, scheduler), _progress(progress, sum(len(s.specs) for s in todo)) as bar:
-        tasks = (joblib.delayed(run_shard)(s, out, schema_args, fail_fast, manifest.min_fault_visibility)
-                 for s in todo)
+    by_name = {s.name: s for s in todo}
+    for s in todo:
+        if not waiting[s.name]:  # every part written by an earlier run
+            join_parts(s, out, schema)
+    with bar_of(total=sum(len(p.specs) for p in parts), enabled=progress) as bar:
+        tasks = (joblib.delayed(run_part)(p, out, schema_args, fail_fast, manifest.min_fault_visibility)
+                 for p in parts)
         # batch_size=1: joblib's automatic batching would pull batch_size * n_jobs tasks at once when the
-        # shards are quick, beyond the 2 * n_jobs in flight
+        # parts are quick, beyond the 2 * n_jobs in flight
         runner = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered", pre_dispatch="2*n_jobs",
                                  batch_size=1)
         for r in runner(tasks):
             results.append(r)
             bar.update(len(r["labels"]) + len(r["errors"]))
+            waiting[r["shard"]].discard(r["part"])
+            if not waiting[r["shard"]]:
+                join_parts(by_name[r["shard"]], out, schema)
     wall = time.perf_counter() - t0
     summaries = [json.loads(storage.read_text(f"{out}/.build/{s.name}.json")) for s in shards]
     _finish(out, manifest, digest, shards, summaries)
-    return BuildSummary(out, len(specs), sum(len(r["labels"]) for r in results), len(shards) - len(todo),
-                        sum(len(s["errors"]) for s in summaries), wall, sum(r["seconds"] for r in results), n_jobs,
+    return BuildSummary(out, len(specs), sum(len(r["labels"]) for r in results),
+                        len(specs) - sum(len(p.specs) for p in parts), sum(len(s["errors"]) for s in summaries),
+                        wall, sum(r["seconds"] for r in results), n_jobs,
                         tuple(visibility_warnings(manifest, summaries)))
+
+
+def check_memory(manifest, shards: list[Shard], slots: int, available: float | None, where: str) -> None:
+    """Refuse (ValueError naming ``signal.duration_s``) a build whose tasks at once need more memory than
+    ``available`` (``where``: to whom): ``slots`` tasks in parallel, each simulating one recording
+    (:func:`datagen.memory.recording_bytes`) beside the float32 rows of its part."""
+    if available is None:
+        return
+    row = 4 * _n_samples(manifest) * (len(manifest.sensors) + 1)
+    part = max(len(p.specs) for s in shards for p in s.parts) * row
+    task = memory.recording_bytes(len(manifest.sensors), manifest.signal_fs, manifest.duration_s) + part
+    at_once = min(slots, sum(len(s.parts) for s in shards))
+    if at_once * task > available:
+        fix = "use fewer --jobs" if task <= available else "shorten signal.duration_s"
+        raise ValueError(f"signal.duration_s: {manifest.duration_s:g} s recordings need about "
+                         f"{at_once * task / memory.GIB:.1f} GiB of memory for {at_once} task(s) at once "
+                         f"({task / memory.GIB:.1f} GiB each: one recording simulated and its part of a shard), "
+                         f"{available / memory.GIB:.1f} GiB are available {where}; {fix}")
 
 
 def shard_schema_args(manifest) -> dict:
     """The :func:`~datagen.dataset.storage.row_schema` arguments of the manifest's shards (what
-    :func:`run_shard` takes)."""
+    :func:`run_part` takes)."""
     return {"n_samples": _n_samples(manifest), "sensors": tuple(manifest.sensors),
             "extra_columns": indicator_columns(manifest), "label_names": tuple(manifest.label_names)}
 
@@ -291,6 +367,15 @@ class _backend:
             self.config.__enter__()
         return self
 
+    def memory(self, n_jobs: int) -> tuple[int, float | None, str]:
+        """``(tasks at once, bytes available to them, to whom)``: loky's jobs share this machine's memory;
+        a Dask task has the smallest worker's memory limit shared by its threads (None: no limit)."""
+        if self.client is None:
+            return n_jobs, memory.available_bytes(), "on this machine"
+        workers = self.client.scheduler_info()["workers"].values()
+        limits = [w["memory_limit"] / max(1, w["nthreads"]) for w in workers if w.get("memory_limit")]
+        return 1, (min(limits) if limits else None), "to a task of the smallest Dask worker"
+
     def __exit__(self, *exc):
         if self.config is not None:
             self.config.__exit__(*exc)
@@ -313,21 +398,15 @@ def _prepare_cms(manifest, progress: bool) -> None:
         print(f"fidelity cms: ready in {time.perf_counter() - t:.1f} s", file=sys.stderr, flush=True)
 
 
-def _progress(enabled: bool, total: int):
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, unit="rec", disable=not enabled, smoothing=0.1, dynamic_ncols=True)
-
-
-def verify(out: str, n_resimulate: int = 3, seed: int = 0) -> list[str]:
+def verify(out: str, n_resimulate: int = 3, seed: int = 0, progress: bool = True) -> list[str]:
     """Problems found: the checksums of every shard; then, for a dataset built from a manifest
     (:func:`resimulates`), ``n_resimulate`` random rows simulated again and compared bit for bit with the
     stored ones. :class:`~datagen.dataset.storage.DatasetError` for a path that is not a dataset with a
-    ``dataset.json``."""
+    ``dataset.json``. ``progress``: bars over the shards hashed and the rows simulated again."""
     ds = storage.open_dataset(out, checksums=False)  # the checksums are checked below, all of them
     if not ds.info:
         raise storage.DatasetError(f"{out}: no dataset.json, so nothing to check the shards against")
-    problems = storage.verify_checksums(out)
+    problems = storage.verify_checksums(out, progress)
     if not resimulates(ds.info):
         return problems
     manifest = manifest_from_dict(ds.info["manifest"])
@@ -336,18 +415,19 @@ def verify(out: str, n_resimulate: int = 3, seed: int = 0) -> list[str]:
     except OSError as e:
         return problems + [str(e)]
     chosen = np.random.default_rng(seed).choice(len(ids), size=min(n_resimulate, len(ids)), replace=False)
-    for i in sorted(chosen):
-        try:
-            stored = ds.row(ids[i])
-        except OSError as e:  # CorruptShardError names the shard
-            problems.append(f"{ids[i]}: {e}")
-            continue
-        fresh = make_row(sample(manifest, stored["index"]), tuple(manifest.sensors), indicators=manifest.indicators)
-        for col, value in fresh.items():
-            same = np.array_equal(stored[col], np.asarray(value, dtype=np.float32)) if isinstance(value, np.ndarray) \
-                else stored[col] == value or _both_nan(stored[col], value)
-            if not same:
-                problems.append(f"{ids[i]}: column {col} differs from a new simulation")
+    with bar_of(sorted(chosen), desc="simulated again", enabled=progress) as bar:
+        for i in bar:
+            try:
+                stored = ds.row(ids[i])
+            except OSError as e:  # CorruptShardError names the shard
+                problems.append(f"{ids[i]}: {e}")
+                continue
+            fresh = make_row(sample(manifest, stored["index"]), tuple(manifest.sensors), indicators=manifest.indicators)
+            for col, value in fresh.items():
+                same = np.array_equal(stored[col], np.asarray(value, dtype=np.float32)) if isinstance(value, np.ndarray) \
+                    else stored[col] == value or _both_nan(stored[col], value)
+                if not same:
+                    problems.append(f"{ids[i]}: column {col} differs from a new simulation")
     return problems
 
 

@@ -12,7 +12,8 @@ recording of a dataset has the same duration and rate, so the fixed size is free
 ``Sequence(float32, length=n)``. ``row_schema(None, ...)`` gives variable ``list<float32>`` for datasets
 whose recordings differ in length; every reader here handles both.
 
-Shards are written atomically (temporary name in the same folder, then rename), byte-for-byte
+A shard holds about ``SHARD_BYTES`` of signals (a builder's choice: see datagen.dataset.runner and the
+importer). Shards are written atomically (temporary name in the same folder, then rename), byte-for-byte
 deterministic for the same rows (no timestamps; the writer's ``created_by`` is fixed by the pyarrow
 version), with BYTE_STREAM_SPLIT and no dictionary on the signals (about 20 % smaller than plain zstd on
 noise-like float32), page CRCs (a flipped byte is an error, not a silently wrong value) and row groups of
@@ -39,11 +40,16 @@ import pyarrow.parquet as pq
 import yaml
 
 from ..io import LABELS, SENSORS_KEY
-from .spec import SPLITS
+from ..progress import progress as bar_of
+from .spec import SPLITS, split_name
 
 N_SAMPLES_KEY = b"datagen.n_samples"  # the fixed signal length ("null" for variable-length lists)
 HF_KEY = b"huggingface"  # features as `datasets` embeds them, so a lone shard still loads with ClassLabel
 ROW_GROUP_BYTES = 32 * 2**20  # uncompressed bytes per row group (the signals dominate)
+# float32 signals per shard, uncompressed: about 160 MB on disk with one accelerometer and its tacho (the
+# accelerations compress to ~83 %, the tacho to almost nothing), more with more sensors; Hugging Face
+# recommends 100-500 MB per Parquet file
+SHARD_BYTES = 384 * 2**20
 SHARD_RE = re.compile(r"^(?P<split>\w+(?:\.\w+)*)-(?P<i>\d{5})-of-(?P<n>\d{5})\.parquet$")
 FORMAT = "gearbox-datagen/2"  # 2: snr_db and fault_visibility columns
 IMPORTED = "datagen import"  # manifest.source of measured recordings (their fault sizes are not known)
@@ -441,12 +447,21 @@ def write_shard(path_or_uri, rows: list[dict], schema: pa.Schema, *, row_group_b
     if row_group_rows is None:
         row_bytes = math.ceil(table.nbytes / table.num_rows) if table.num_rows else 1
         row_group_rows = max(1, int(row_group_bytes // max(1, row_bytes)))
+    groups = [table.slice(i, row_group_rows) for i in range(0, table.num_rows, row_group_rows)]
+    return write_row_groups(path_or_uri, groups, schema, compression_level=compression_level)
+
+
+def write_row_groups(path_or_uri, tables, schema: pa.Schema, *, compression_level: int | None = None) -> dict:
+    """Write each of ``tables`` (tables of ``schema``, an iterable: they are taken one at a time) as one row
+    group of one Parquet shard, atomically, skipping empty ones; returns ``{"path", "rows", "bytes",
+    "sha256"}``. The same tables give the same bytes."""
     fs, path, prefix = resolve(path_or_uri)
     signals = [f.name for f in schema if is_signal(f.type)]
     scalars = [n for n in schema.names if n not in signals]
     leaf = "element"  # pyarrow writes compliant nested types: <col>.list.element
     fs.create_dir(posixpath.dirname(path), recursive=True)
     tmp = _tmp_name(path)
+    rows = 0
     try:
         with fs.open_output_stream(tmp) as sink:
             with pq.ParquetWriter(
@@ -461,21 +476,37 @@ def write_shard(path_or_uri, rows: list[dict], schema: pa.Schema, *, row_group_b
                 write_page_index=True,
                 store_schema=True,
             ) as writer:
-                writer.write_table(table, row_group_size=row_group_rows)
+                for table in tables:
+                    if table.num_rows:
+                        writer.write_table(table, row_group_size=table.num_rows)
+                        rows += table.num_rows
         digest = sha256_file(tmp, fs)
         size = fs.get_file_info(tmp).size
         fs.move(tmp, path)
     except BaseException:
         _delete_quietly(fs, tmp)
         raise
-    return {"path": _shown(prefix, path), "rows": table.num_rows, "bytes": size, "sha256": digest}
+    return {"path": _shown(prefix, path), "rows": rows, "bytes": size, "sha256": digest}
+
+
+def read_shard(path_or_uri) -> pa.Table:
+    """Every row of one shard file (page checksums verified); errors name the file."""
+    fs, path, prefix = resolve(path_or_uri)
+    try:
+        return pq.ParquetFile(fs.open_input_file(path), page_checksum_verification=True).read()
+    except FileNotFoundError:
+        raise MissingShardError(_shown(prefix, path)) from None
+    except (pa.ArrowException, OSError) as e:
+        raise CorruptShardError(_shown(prefix, path), str(e)) from None
 
 
 # --------------------------------------------------------------------------------------------------- index, card
 
 
 def _split_key(split: str):
-    return (SPLITS.index(split), "") if split in SPLITS else (len(SPLITS), split)
+    """train, validation (or its alias val), test, then any other split by name."""
+    name = split_name(split)
+    return (SPLITS.index(name), split) if name in SPLITS else (len(SPLITS), split)
 
 
 def _scan_shards(fs, root) -> tuple[list[dict], list[str]]:
@@ -706,8 +737,9 @@ def write_metadata(out, manifest: dict, label_names: list[str], schema: pa.Schem
     return index
 
 
-def verify_checksums(out) -> list[str]:
-    """Problems of the shards against ``dataset.json``: missing, extra, modified (size or sha256)."""
+def verify_checksums(out, progress: bool = False) -> list[str]:
+    """Problems of the shards against ``dataset.json``: missing, extra, modified (size or sha256);
+    ``progress``: a bar over the shards hashed."""
     fs, root, prefix = resolve(out)
     try:
         with fs.open_input_stream(_join(root, "dataset.json")) as f:
@@ -719,10 +751,11 @@ def verify_checksums(out) -> list[str]:
     problems = []
     listed = {s["path"]: s for s in index.get("shards", [])}
     present = {f"data/{i.base_name}": i for i in _list(fs, _join(root, "data"))}
-    for rel, s in listed.items():
-        problem = shard_problem(fs, present.get(rel) or fs.get_file_info(_join(root, rel)), s)
-        if problem:
-            problems.append(f"missing: {rel}" if problem == "missing" else f"modified: {rel} ({problem})")
+    with bar_of(listed.items(), total=len(listed), desc="checksums", unit="shard", enabled=progress) as bar:
+        for rel, s in bar:
+            problem = shard_problem(fs, present.get(rel) or fs.get_file_info(_join(root, rel)), s)
+            if problem:
+                problems.append(f"missing: {rel}" if problem == "missing" else f"modified: {rel} ({problem})")
     for rel in sorted(set(present) - set(listed)):
         problems.append(f"extra: {rel}")
     return problems
@@ -835,10 +868,19 @@ class Dataset:
         """A shard path as the user would write it (URL scheme restored)."""
         return _shown(self._prefix, path)
 
+    def find_split(self, split: str) -> str | None:
+        """The split of this dataset that ``split`` names, directly or by an alias (``val`` and
+        ``validation`` name the same split, in datasets written before the rename too); None if none."""
+        return next((s for s in self.splits if s == split), None) or next(
+            (s for s in self.splits if split_name(s) == split_name(split)), None)
+
     def shards(self, split: str | None = None) -> list[str]:
-        """Shard paths of ``split`` (all splits if None), in the dataset's filesystem."""
-        if split is not None and split not in self.splits:
-            raise KeyError(f"{self.url}: no split {split!r} (splits: {', '.join(self.splits)})")
+        """Shard paths of ``split`` (all splits if None; an alias names its split), in the dataset's filesystem."""
+        if split is not None:
+            found = self.find_split(split)
+            if found is None:
+                raise KeyError(f"{self.url}: no split {split!r} (splits: {', '.join(self.splits)})")
+            split = found
         return [p for sp, p in self._shards if split is None or sp == split]
 
     def _parquet_file(self, path: str) -> pq.ParquetFile:
@@ -881,8 +923,9 @@ class Dataset:
         return out
 
     def num_rows(self, split: str | None = None) -> int:
-        if self.info.get("splits") and all(s in self.info["splits"] for s in ([split] if split else self.splits)):
-            return sum(self.info["splits"][s]["rows"] for s in ([split] if split else self.splits))
+        names = self.splits if split is None else [self.find_split(split) or split]
+        if self.info.get("splits") and all(s in self.info["splits"] for s in names):
+            return sum(self.info["splits"][s]["rows"] for s in names)
         return sum(self._parquet_file(p).metadata.num_rows for p in self.shards(split))
 
     def dataset(self, split: str | None = None) -> pds.Dataset:
@@ -974,8 +1017,7 @@ def _refuse_non_dataset(fs: pafs.FileSystem, root: str, shown: str) -> None:
         raise DatasetError(f"{shown}: a file, not a dataset folder")
     if exists_in(fs, root, BUILD_MARKER) and not exists_in(fs, root, "dataset.json"):
         manifest = _read(fs, _join(root, BUILD_MANIFEST)).strip() if exists_in(fs, root, BUILD_MANIFEST) else "MANIFEST"
-        written = len(_scan_shards(fs, root)[0])
-        raise DatasetError(f"{shown}: an unfinished build ({written} shard(s) written, no dataset.json yet); "
+        raise DatasetError(f"{shown}: an unfinished build (no dataset.json yet); "
                            f"run `datagen build {manifest} --out {shown}` again to finish it")
 
 

@@ -160,7 +160,7 @@ def done_parts(out: Path) -> list[str]:
 def test_a_dask_worker_killed_mid_build_and_the_build_still_completes_byte_identical(tmp_path, slow_reference):
     """A LocalCluster of two worker processes; once the build has written parts, one worker is killed with
     SIGKILL: the scheduler gives its task to a worker again and the dataset equals the undisturbed one."""
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = require("dask.distributed")
     out = tmp_path / "dask-killed"
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, distributed.Client(cluster.scheduler_address) as client:
@@ -410,7 +410,7 @@ def test_hf_load_dataset_has_a_validation_split(tmp_path, monkeypatch):
     """A manifest naming the split by its alias ``val`` builds Hugging Face's ``validation``."""
     monkeypatch.setenv("HF_HUB_OFFLINE", "1")
     monkeypatch.setenv("HF_DATASETS_OFFLINE", "1")
-    datasets = pytest.importorskip("datasets")
+    datasets = require("datasets")
     manifest = tmp_path / "three.yaml"
     manifest.write_text(TINY.read_text().replace("fractions: {train: 0.67, test: 0.33}",
                                                  "fractions: {train: 0.34, val: 0.33, test: 0.33}"))

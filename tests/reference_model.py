@@ -93,11 +93,9 @@ class Reference:
             nj = fm.n_j[b]
             phi_c = fm.cage0[b] + fm.cage_rate[b] * th
             ang = phi_c + fm.ball_off[b, :nj]
-            n_sf = fm.surf_outer.shape[1]
-            grid = np.arange(n_sf + 1) * TWO_PI / n_sf
-            surface = (np.interp(ang % TWO_PI, grid, np.append(fm.surf_outer[b], fm.surf_outer[b, 0]))
-                       + np.interp((ang - fm.ring_rate[b] * th) % TWO_PI, grid,
-                                   np.append(fm.surf_inner[b], fm.surf_inner[b, 0])))
+            grid = np.linspace(0.0, TWO_PI, fm.surf_outer.shape[1])  # the tables close the turn
+            surface = (np.interp(ang % TWO_PI, grid, fm.surf_outer[b])
+                       + np.interp((ang - fm.ring_rate[b] * th) % TWO_PI, grid, fm.surf_inner[b]))
             depth, width, race = np.zeros(nj), np.zeros(nj), np.zeros(nj, dtype=int)
             for dd in np.flatnonzero(fm.d_bearing == b):
                 extent, table = fm.d_extent[dd], fm.d_table[dd, :fm.d_points[dd]]

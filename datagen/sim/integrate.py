@@ -123,8 +123,8 @@ class ForceModel(NamedTuple):
     ball_sin: np.ndarray
     ball_gap: np.ndarray  # (n_b, jmax) m, each ball's diameter deficit (a larger ball: negative)
     ellipse: np.ndarray  # (n_b, 2) squared contact half-width across per metre of approach (m), outer and inner race
-    surf_outer: np.ndarray  # (n_b, n_sf) outer-race surface depth over one turn (m; waviness and roughness)
-    surf_inner: np.ndarray  # (n_b, n_sf) inner-race surface depth over one turn of the ring
+    surf_outer: np.ndarray  # (n_b, n_sf + 1) outer-race surface depth over one turn, last point = first (m;
+    surf_inner: np.ndarray  # waviness and roughness); inner-race surface over one turn of the ring, the same way
     surf_max: np.ndarray  # (n_b,) largest |outer| + |inner| depth: a ball further off contact skips the lookup
     cage0: np.ndarray  # (n_b,) cage angle = cage0 + cage_rate theta + cage wander
     cage_rate: np.ndarray
@@ -198,7 +198,7 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
     n_b = fm.hertz.shape[0]
     n_m = fm.backlash.shape[0]
     n_d = fm.d_bearing.shape[0]
-    n_sf = fm.surf_outer.shape[1]
+    n_sf = fm.surf_outer.shape[1] - 1
     two_pi = 2.0 * np.pi
     inv_two_pi = 1.0 / two_pi
     u = np.zeros(n_c)
@@ -283,43 +283,45 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                 smax = fm.surf_max[b]
                 cc = np.cos(phi_c)
                 sc = np.sin(phi_c)
+                ax = dx * cc + dy * sc  # the deflection in the cage frame, where the balls' directions are fixed
+                ay = dy * cc - dx * sc
+                turn_o = phi_c * inv_two_pi  # the cage's angle over the outer race and over the inner ring, in turns
+                turn_i = (phi_c - ring) * inv_two_pi
                 fx = 0.0
                 fy = 0.0
                 fx0 = 0.0
                 fy0 = 0.0
                 for j in range(nj):
-                    cj = cc * fm.ball_cos[b, j] - sc * fm.ball_sin[b, j]
-                    sj = sc * fm.ball_cos[b, j] + cc * fm.ball_sin[b, j]
-                    dlt = dx * cj + dy * sj - cl - fm.ball_gap[b, j]
+                    bc = fm.ball_cos[b, j]
+                    bs = fm.ball_sin[b, j]
+                    dlt = ax * bc + ay * bs - cl - fm.ball_gap[b, j]
                     if dlt + smax <= 0.0:  # off contact whatever the surfaces and defects
                         continue
                     if smax > 0.0:  # race surfaces under the ball: outer fixed, inner turning with the ring
-                        a = (phi_c + fm.ball_off[b, j]) * inv_two_pi
+                        a = turn_o + fm.ball_off[b, j] * inv_two_pi
                         xo = (a - np.floor(a)) * n_sf
-                        a -= ring * inv_two_pi
+                        a = turn_i + fm.ball_off[b, j] * inv_two_pi
                         xn = (a - np.floor(a)) * n_sf
                         io = min(int(xo), n_sf - 1)
                         jn = min(int(xn), n_sf - 1)
                         fo = xo - io
                         fn = xn - jn
-                        dlt -= (fm.surf_outer[b, io] * (1.0 - fo) + fm.surf_outer[b, (io + 1) % n_sf] * fo
-                                + fm.surf_inner[b, jn] * (1.0 - fn) + fm.surf_inner[b, (jn + 1) % n_sf] * fn)
-                    if faulty and depth[j] != 0.0:
-                        # the share of the contact over the defect loses the defect's depth, the rest keeps its approach
-                        h0 = max(dlt * ca, 0.0)
-                        q0 = h0 * np.sqrt(h0)
-                        fx0 += q0 * cj
-                        fy0 += q0 * sj
-                        eta = _contact_share(0.5 * (lo[j] + hi[j]), hi[j] - lo[j], np.sqrt(ell[j] * h0))
-                        h = max((dlt - depth[j]) * ca, 0.0)
-                        q = (1.0 - eta) * q0 + eta * h * np.sqrt(h)
-                    else:
-                        h = max(dlt * ca, 0.0)
-                        q = h * np.sqrt(h)
-                        fx0 += q * cj
-                        fy0 += q * sj
-                    fx += q * cj
-                    fy += q * sj
+                        dlt -= (fm.surf_outer[b, io] * (1.0 - fo) + fm.surf_outer[b, io + 1] * fo
+                                + fm.surf_inner[b, jn] * (1.0 - fn) + fm.surf_inner[b, jn + 1] * fn)
+                    h = max(dlt * ca, 0.0)
+                    q = h * np.sqrt(h)
+                    if faulty:
+                        fx0 += q * bc
+                        fy0 += q * bs
+                        if depth[j] != 0.0:
+                            # the share of the contact over the defect loses the defect's depth, the rest keeps its approach
+                            eta = _contact_share(0.5 * (lo[j] + hi[j]), hi[j] - lo[j], np.sqrt(ell[j] * h))
+                            hd = max((dlt - depth[j]) * ca, 0.0)
+                            q = (1.0 - eta) * q + eta * hd * np.sqrt(hd)
+                    fx += q * bc
+                    fy += q * bs
+                fx, fy = cc * fx - sc * fy, sc * fx + cc * fy
+                fx0, fy0 = (cc * fx0 - sc * fy0, sc * fx0 + cc * fy0) if faulty else (fx, fy)
                 kb = fm.hertz[b] * ca
                 fout[2 * b] = kb * fx
                 fout[2 * b + 1] = kb * fy

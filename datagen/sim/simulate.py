@@ -309,14 +309,15 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
     n_j = np.array([b.n_rows * b.n_balls for b in bearings], dtype=np.int64)
     jmax = int(n_j.max()) if n_b else 1
     ball_off, ball_gap = np.zeros((n_b, jmax)), np.zeros((n_b, jmax))
-    surf_outer, surf_inner = np.zeros((n_b, _SURFACE_POINTS)), np.zeros((n_b, _SURFACE_POINTS))
+    surf_outer, surf_inner = np.zeros((n_b, _SURFACE_POINTS + 1)), np.zeros((n_b, _SURFACE_POINTS + 1))
     for i, b in enumerate(bearings):
         ball_off[i, :n_j[i]] = brg.ball_angles(b, 0.0)
         sf = b.surface
         ball_gap[i, :n_j[i]] = rng_surface.normal(0.0, sf.ball_size_spread, n_j[i])
         for table, radius in ((surf_outer, brg.outer_race_radius(b)), (surf_inner, brg.inner_race_radius(b))):
-            table[i] = brg.race_surface(rng_surface, _SURFACE_POINTS, 2 * np.pi * radius, sf.waviness, sf.waviness_orders,
-                                        sf.roughness, sf.correlation_length)
+            table[i, :-1] = brg.race_surface(rng_surface, _SURFACE_POINTS, 2 * np.pi * radius, sf.waviness,
+                                             sf.waviness_orders, sf.roughness, sf.correlation_length)
+            table[i, -1] = table[i, 0]
     speed = 2 * np.pi * _max_speed(scenario.speed)
     cage_rate = np.array([brg.cage_ratio(b) * (1.0 - b.cage_slip) * ratios[b.shaft] for b in bearings])
     cage0 = rng_phase.uniform(0, 2 * np.pi, n_b)

@@ -1,6 +1,7 @@
 """Speed and memory of the lumped-parameter simulator on the default machine (figures printed).
 
     python benchmarks/bench_simulator.py [--duration 10] [--skip-reference] [--skip-memory] [--smoke]
+    python benchmarks/bench_simulator.py --baseline main [--duration 5] [--rounds 3]
 
 Prints: JIT compilation (cold, and loading the cache in a new process); microseconds per integration
 step of the compiled loop at the internal rate and its real-time factor (simulated seconds per CPU second,
@@ -8,11 +9,14 @@ one core), end to end including set-up and decimation, for the default machine a
 (without its realism: background, race surfaces, healthy-machine forces, transfer path) in the same run; the step's flop count and the
 fraction of this core's measured peak (single-threaded DGEMM); the ratio to scipy's solve_ivp on the
 same model at matched accuracy (both against a tight-tolerance reference on a short segment); and the
-peak memory of a 60 s recording.
+peak memory of a 60 s recording. With ``--baseline REV``: the loop's and the end-to-end figures of
+the git revision (or checkout) REV, the baseline, and of this tree, the candidate, in fresh processes
+taking turns, the best of ``--rounds`` each, and their ratios.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import subprocess
@@ -23,7 +27,8 @@ import time
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.dirname(HERE))
+ROOT = os.environ.get("BENCH_TREE", os.path.dirname(HERE))  # the tree measured (--baseline: each in turn)
+sys.path.insert(0, ROOT)
 
 from datagen.machines.load import load_machine  # noqa: E402
 from datagen.sim import integrate  # noqa: E402
@@ -76,15 +81,15 @@ def peak_gflops() -> float:
 
 
 def timed_simulate(machine, scenario, duration, seed=0, settings=Settings()):
-    """simulate() with the compiled loop's own time measured: (recording, loop s, steps, wall s, CPU s)."""
+    """simulate() with the compiled loop's own time measured: (recording, loop CPU s, steps, wall s, CPU s)."""
     import datagen.sim.simulate as simmod
 
     calls = []
 
     def timed(*args):
-        t = time.perf_counter()
+        t = time.thread_time()  # CPU time: the machine may be shared
         out = integrate.run_block(*args)
-        calls.append(time.perf_counter() - t)
+        calls.append(time.thread_time() - t)
         return out
 
     simmod.run_block = timed
@@ -98,28 +103,71 @@ def timed_simulate(machine, scenario, duration, seed=0, settings=Settings()):
     return rec, sum(calls), steps, wall, cpu
 
 
-def kernel_speed(duration: float, machines=(("default", {}), ("idealised", None))) -> None:
-    """The default machine as shipped and idealised (no background, race surfaces, healthy-machine
-    forces, transfer path: the model before the realism work), in the same run."""
-    sys.path.insert(0, os.path.join(os.path.dirname(HERE), "tests"))
+CASES = [("default", "unsw_spur_gearbox", {}, fault) for fault in ("healthy", "bearing_outer_race", "gear_crack")]
+IDEALISED = [("idealised", "unsw_spur_gearbox", None, fault) for fault in ("healthy", "bearing_outer_race", "gear_crack")]
+RIG = [("rig 48 kHz", "bearing_rig", {}, "bearing_outer_race"),
+       ("rig 12 kHz", "bearing_rig", {"operating.fs_out": "12 kHz"}, "bearing_outer_race")]
+
+
+def kernel_figures(duration: float, cases) -> list[dict]:
+    """Per case (label, machine, overrides or None for the idealised machine, fault): the loop's and
+    the end-to-end times of one ``duration`` recording after a warm-up."""
+    sys.path.insert(0, os.path.join(ROOT, "tests"))
     from idealised import ideal_overrides  # noqa: E402
 
-    for label, overrides in machines:
-        m = load_machine("unsw_spur_gearbox", ideal_overrides("unsw_spur_gearbox") if overrides is None else overrides)
-        for fault in ("healthy", "bearing_outer_race", "gear_crack"):
-            sc = default_scenario(m, fault)
-            simulate(m, sc, 0.05, 0)  # compile / load the cache
-            rec, loop, steps, wall, cpu = timed_simulate(m, sc, duration)
-            us = loop / steps * 1e6
-            fl = step_flops(rec.diagnostics["modal"], m)
-            ovs = rec.params["settings"]["oversampling"]
-            print(f"{label:9s} {fault:20s} {len(rec.diagnostics['operating_point'].model.dofs)} DOF, "
-                  f"{len(rec.diagnostics['modal'].lam)} modes: {us:.3f} us/step (~{steps} steps at "
-                  f"{rec.fs * ovs / 1e3:.0f} kHz), loop {duration / loop:.1f}x real time, end to end "
-                  f"{duration / cpu:.1f}x real time on one core ({cpu:.2f} s CPU, {wall:.2f} s wall); "
-                  f"{fl} flop/step = {fl / us / 1e3:.2f} GFLOP/s")
+    out = []
+    for label, name, overrides, fault in cases:
+        m = load_machine(name, ideal_overrides(name) if overrides is None else overrides)
+        sc = default_scenario(m, fault)
+        simulate(m, sc, 0.05, 0)  # compile / load the cache
+        rec, loop, steps, wall, cpu = timed_simulate(m, sc, duration)
+        out.append(dict(label=label, fault=fault, loop=loop, steps=steps, wall=wall, cpu=cpu,
+                        dof=len(rec.diagnostics["operating_point"].model.dofs), modes=len(rec.diagnostics["modal"].lam),
+                        khz=rec.fs * rec.params["settings"]["oversampling"] / 1e3,
+                        flops=step_flops(rec.diagnostics["modal"], m)))
+    return out
+
+
+def kernel_speed(duration: float, cases=CASES + IDEALISED) -> None:
+    """The default machine as shipped and idealised (no background, race surfaces, healthy-machine
+    forces, transfer path: the model before the realism work), in the same run."""
+    for f in kernel_figures(duration, cases):
+        us = f["loop"] / f["steps"] * 1e6
+        print(f"{f['label']:9s} {f['fault']:20s} {f['dof']} DOF, {f['modes']} modes: {us:.3f} us/step (~{f['steps']} "
+              f"steps at {f['khz']:.0f} kHz), loop {duration / f['loop']:.1f}x real time, end to end "
+              f"{duration / f['cpu']:.1f}x real time on one core ({f['cpu']:.2f} s CPU, {f['wall']:.2f} s wall); "
+              f"{f['flops']} flop/step = {f['flops'] / us / 1e3:.2f} GFLOP/s")
     peak = peak_gflops()
-    print(f"single-core DGEMM peak here: {peak:.1f} GFLOP/s -> the loop runs at {fl / us / 1e3 / peak:.1%} of it")
+    print(f"single-core DGEMM peak here: {peak:.1f} GFLOP/s -> the loop runs at {f['flops'] / us / 1e3 / peak:.1%} of it")
+
+
+def compare(baseline: str, duration: float, rounds: int) -> None:
+    """The baseline revision against this tree: us/step and real-time factors of the loop and end to
+    end, each tree in a fresh process per round, the best round of each (the machine may be shared)."""
+    best = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        if os.path.isdir(baseline):  # a checkout
+            tmp = baseline
+        else:
+            subprocess.run(f"git -C {os.path.dirname(HERE)} archive {baseline} | tar -x -C {tmp}", shell=True, check=True)
+        for _ in range(rounds):
+            for tree in ("baseline", "candidate"):
+                env = {**os.environ, "BENCH_TREE": tmp if tree == "baseline" else os.path.dirname(HERE)}
+                out = subprocess.run([sys.executable, os.path.abspath(__file__), "--worker", str(duration)], env=env,
+                                     check=True, capture_output=True, text=True).stdout
+                for f in map(json.loads, out.splitlines()):
+                    key = (tree, f["label"], f["fault"])
+                    old = best.get(key, f)
+                    best[key] = {**f, "loop": min(f["loop"], old["loop"]), "cpu": min(f["cpu"], old["cpu"])}
+    print(f"baseline {baseline} vs this tree, {duration:g} s recordings, best of {rounds} rounds:")
+    for (tree, label, fault), b in best.items():
+        if tree != "baseline":
+            continue
+        c = best[("candidate", label, fault)]
+        us_b, us_c = (f["loop"] / f["steps"] * 1e6 for f in (b, c))
+        print(f"  {label:10s} {fault:20s} loop {us_b:.3f} -> {us_c:.3f} us/step ({duration / b['loop']:.1f}x -> "
+              f"{duration / c['loop']:.1f}x real time, {us_b / us_c:.2f}x faster); end to end {duration / b['cpu']:.1f}x "
+              f"-> {duration / c['cpu']:.1f}x real time on one core ({b['cpu'] / c['cpu']:.2f}x faster)")
 
 
 def reference_ratio(segment: float = 0.05, rtols=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)) -> None:
@@ -170,11 +218,22 @@ def main():
     ap.add_argument("--skip-reference", action="store_true")
     ap.add_argument("--skip-memory", action="store_true")
     ap.add_argument("--smoke", action="store_true", help="a quick run of every measurement, figures meaningless")
+    ap.add_argument("--baseline", help="git revision or checkout to compare this tree with (only that is run)")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--worker", type=float, help=argparse.SUPPRESS)  # one tree's figures for --baseline, as JSON
     a = ap.parse_args()
+    if a.worker is not None:
+        for f in kernel_figures(a.worker, CASES + RIG):
+            print(json.dumps(f))
+        return
+    if a.baseline:
+        compare(a.baseline, a.duration, a.rounds)
+        return
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, {os.cpu_count()} cores; "
           f"max RSS so far {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
     if a.smoke:
         kernel_speed(0.02)
+        compare(os.path.dirname(HERE), 0.02, 1)
         reference_ratio(0.002, (1e-5,))
         return
     jit_warmup()

@@ -65,15 +65,19 @@ class Excitation:
 
     B: np.ndarray
     names: list[str]
-    _terms: list  # per channel: a function of (t, theta, theta', theta'', load torque) -> amplitude
+    _terms: list  # (function of (t, theta, theta', theta'', load torque) -> amplitudes, channels kept of them)
     _background: "OnClock | None"
     _n_det: int  # channels before the background ones
 
     def values(self, t: np.ndarray, kin: SpeedProfiles, theta: np.ndarray) -> np.ndarray:
         rate, acc, load = 2 * np.pi * kin.frequency(t), kin.acceleration(t), kin.load(t)
         out = np.empty((len(t), len(self.names)))
-        for c, term in enumerate(self._terms):
-            out[:, c] = term(t, theta, rate, acc, load)
+        c = 0
+        for term, kept in self._terms:
+            columns = term(t, theta, rate, acc, load)
+            for k in kept:
+                out[:, c] = columns[k]
+                c += 1
         if self._background is not None:
             out[:, self._n_det:] = self._background.block(t)
         return out
@@ -104,28 +108,33 @@ def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float,
     cols, names, terms = [], [], []
     ratio = model.line_ratio
 
-    def add(name, vector, term):
-        if np.any(vector):
-            cols.append(vector)
-            names.append(name)
-            terms.append(term)
+    def add(channels, term):  # channels (name, vector) whose amplitudes one call of term gives; zero vectors dropped
+        kept = [k for k, (_, vector) in enumerate(channels) if np.any(vector)]
+        for k in kept:
+            names.append(channels[k][0])
+            cols.append(channels[k][1])
+        if kept:
+            terms.append((term, kept))
 
-    add("load_torque", model.loads["load_torque"], lambda t, th, w, a, load: load - load_nm)  # its mean is static
-    add("inertial", model.loads["inertial"], lambda t, th, w, a, load: a)
+    add([("load_torque", model.loads["load_torque"])], lambda t, th, w, a, load: [load - load_nm])  # its mean is static
+    add([("inertial", model.loads["inertial"])], lambda t, th, w, a, load: [a])
     for s_name, shaft in machine.shafts.items():
         r, sg = ratio[s_name], sense[s_name]
         if shaft.unbalance > 0:
             u, phase = shaft.unbalance, rng.uniform(0, 2 * np.pi)
-            for d, c, q in (("x", np.cos, np.sin), ("y", np.sin, lambda x: -np.cos(x))):
+
+            def unbalance(t, th, w, a, load, u=u, r=r, sg=sg, p=phase):
                 # F = u (phi'^2 [cos, sin] - phi'' [-sin, cos]), phi = sg r theta + phase
-                add(f"unbalance.{s_name}.{d}", lever(model, machine, s_name, shaft.unbalance_position, d),
-                    lambda t, th, w, a, load, u=u, r=r, sg=sg, p=phase, c=c, q=q:
-                    u * ((r * w) ** 2 * c(sg * r * th + p) + sg * r * a * q(sg * r * th + p)))
+                c, s, w2, ar = np.cos(sg * r * th + p), np.sin(sg * r * th + p), (r * w) ** 2, sg * r * a
+                return [u * (w2 * c + ar * s), u * (w2 * s + ar * -c)]
+
+            add([(f"unbalance.{s_name}.{d}", lever(model, machine, s_name, shaft.unbalance_position, d)) for d in "xy"],
+                unbalance)
         if shaft.misalignment_force > 0:
             f, phase, beta = shaft.misalignment_force, rng.uniform(0, 2 * np.pi), rng.uniform(0, 2 * np.pi)
-            for d, proj in (("x", math.cos(beta)), ("y", math.sin(beta))):
-                add(f"misalignment.{s_name}.{d}", proj * lever(model, machine, s_name, shaft.misalignment_position, d),
-                    lambda t, th, w, a, load, f=f, r=r, p=phase: f * np.cos(2 * r * th + p))
+            add([(f"misalignment.{s_name}.{d}", proj * lever(model, machine, s_name, shaft.misalignment_position, d))
+                 for d, proj in (("x", math.cos(beta)), ("y", math.sin(beta)))],
+                lambda t, th, w, a, load, f=f, r=r, p=phase: [f * np.cos(2 * r * th + p)] * 2)
     motor = machine.motor
     if motor is not None:
         from .lpm import rotor_lines
@@ -134,13 +143,13 @@ def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float,
         r, two_fl = ratio[m_shaft], 2 * motor.line_frequency
         radial = lever(model, machine, m_shaft, motor.position, "y")
         p1, p2, p3 = rng.uniform(0, 2 * np.pi, 3)
-        add("motor.radial", radial,
-            lambda t, th, w, a, load: (motor.magnetic_pull * np.cos(2 * np.pi * two_fl * t + p1)
-                                 + motor.bar_pass_force * np.cos(motor.rotor_bars * r * th + p2)))
+        add([("motor.radial", radial)],
+            lambda t, th, w, a, load: [motor.magnetic_pull * np.cos(2 * np.pi * two_fl * t + p1)
+                                       + motor.bar_pass_force * np.cos(motor.rotor_bars * r * th + p2)])
         torque = np.zeros(len(model.dofs))
         torque[model.index(f"{machine.torsion.motor}.theta")] = 1.0
-        add("motor.torque", torque * motor.torque_ripple,
-            lambda t, th, w, a, load: load * np.cos(2 * np.pi * two_fl * t + p3))
+        add([("motor.torque", torque * motor.torque_ripple)],
+            lambda t, th, w, a, load: [load * np.cos(2 * np.pi * two_fl * t + p3)])
     n_det = len(cols)
     background = None
     if machine.background.force_density > 0:

@@ -2,9 +2,10 @@
 phase) and rejects the band above the output Nyquist frequency; tacho edges fall at the revolutions."""
 import numpy as np
 import pytest
+from scipy import signal
 
 from datagen.machines.schema import Sensor, TransferPath
-from datagen.sim.sensors import Decimator, PathFilter, acquire, antialias_filter, tacho_pulses
+from datagen.sim.sensors import Decimator, PathFilter, _biquad, acquire, antialias_filter, tacho_pulses
 
 FS_OUT, Q = 48e3, 4
 
@@ -87,6 +88,14 @@ def _response(path, fs, freqs, n=2**16, cross=0.0):
         basis = np.column_stack([x, np.cos(2 * np.pi * f * t)])[n // 2:]
         out.append(np.hypot(*np.linalg.lstsq(basis, y[n // 2:], rcond=None)[0]))
     return np.array(out)
+
+
+@pytest.mark.parametrize("f, zeta, relative", [(3000.0, 0.05, True), (40e3, 0.3, True), (25e3, 0.02, False)])
+def test_biquad_is_scipys_bilinear_transform(f, zeta, relative):
+    fs = 192e3
+    w = 2 * fs * np.tan(np.pi * f / fs)
+    b, a = signal.bilinear([1.0, 0.0, 0.0] if relative else [2 * zeta * w, w * w], [1.0, 2 * zeta * w, w * w], fs)
+    assert np.allclose(_biquad(f, zeta, fs, relative), np.concatenate([b, a]) / a[0], rtol=1e-12, atol=1e-14)
 
 
 def test_path_mode_closed_form():

@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numba
 import numpy as np
 from scipy.signal import lfilter
 
@@ -224,8 +225,17 @@ class OnClock:
         if need > have:
             self.values = np.concatenate([self.values, self.process.block(need - have + 1)[1:]])
         i = np.clip(np.floor(x).astype(np.int64), 0, len(self.values) - 2)
-        f = (x - i)[:, None]
-        out = self.values[i] * (1.0 - f) + self.values[i + 1] * f
+        out = _lerp_rows(self.values, i, x - i)
         drop = max(int(i[0]), 0)  # the grid before this block is not needed again
         self.values, self.k0 = self.values[drop:], self.k0 + drop
         return out
+
+
+@numba.njit(cache=True)
+def _lerp_rows(values, i, f):
+    """``values[i] * (1 - f) + values[i + 1] * f`` row by row (``f`` per row), without numpy's temporaries."""
+    out = np.empty((len(i), values.shape[1]))
+    for n in range(len(i)):
+        for c in range(values.shape[1]):
+            out[n, c] = values[i[n], c] * (1.0 - f[n]) + values[i[n] + 1, c] * f[n]
+    return out

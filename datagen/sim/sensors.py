@@ -108,18 +108,21 @@ class PathFilter:
 @numba.njit(cache=True)
 def _parallel_modes(sos, gx, gc, x, cross, zi):
     """``sum_k sosfilt(sos[k], gx[k] x + gc[k] cross)`` in one pass (transposed direct form II, as
-    :func:`scipy.signal.sosfilt`), the states ``zi`` (n_modes, 2) carried."""
-    out = np.zeros_like(x)
-    for k in range(sos.shape[0]):
-        b0, b1, b2, a1, a2 = sos[k, 0], sos[k, 1], sos[k, 2], sos[k, 4], sos[k, 5]
-        z0, z1 = zi[k, 0], zi[k, 1]
-        for i in range(x.shape[0]):
+    :func:`scipy.signal.sosfilt`), the states ``zi`` (n_modes, 2) carried. The modes advance together,
+    sample by sample: their recursions are independent, so the core overlaps them."""
+    b0, b1, b2, a1, a2 = sos[:, 0].copy(), sos[:, 1].copy(), sos[:, 2].copy(), sos[:, 4].copy(), sos[:, 5].copy()
+    z0, z1 = zi[:, 0].copy(), zi[:, 1].copy()
+    out = np.empty_like(x)
+    for i in range(x.shape[0]):
+        acc = 0.0
+        for k in range(sos.shape[0]):
             u = gx[k] * x[i] + gc[k] * cross[i]
-            y = b0 * u + z0
-            z0 = b1 * u - a1 * y + z1
-            z1 = b2 * u - a2 * y
-            out[i] += y
-        zi[k, 0], zi[k, 1] = z0, z1
+            y = b0[k] * u + z0[k]
+            z0[k] = b1[k] * u - a1[k] * y + z1[k]
+            z1[k] = b2[k] * u - a2[k] * y
+            acc += y
+        out[i] = acc
+    zi[:, 0], zi[:, 1] = z0, z1
     return out
 
 

@@ -17,10 +17,11 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from ..machines.schema import Machine, machine_to_dict
 from . import bearing as brg
@@ -101,8 +102,14 @@ def simulate(machine: Machine, scenario: Scenario, duration_s: float, seed: int 
     >>> rec.fs, rec.primary.shape, rec.labels["fault_component"]
     (48000.0, (4800,), 'output_de/row0')
     """
-    with threadpool_limits(1, user_api="blas"):  # one core a recording, and the same bits whatever runs beside it
+    with _blas().limit(limits=1, user_api="blas"):  # one core a recording, and the same bits whatever runs beside it
         return _simulate(machine, scenario, duration_s, seed, settings)
+
+
+@functools.cache
+def _blas() -> ThreadpoolController:
+    """The process's thread pools, found once (3 ms a search)."""
+    return ThreadpoolController()
 
 
 def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, settings: Settings) -> Recording:

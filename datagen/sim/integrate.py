@@ -123,8 +123,9 @@ class ForceModel(NamedTuple):
     ball_sin: np.ndarray
     ball_gap: np.ndarray  # (n_b, jmax) m, each ball's diameter deficit (a larger ball: negative)
     ellipse: np.ndarray  # (n_b, 2) squared contact half-width across per metre of approach (m), outer and inner race
-    surf_outer: np.ndarray  # (n_b, n_sf + 1) outer-race surface depth over one turn, last point = first (m;
-    surf_inner: np.ndarray  # waviness and roughness); inner-race surface over one turn of the ring, the same way
+    # (n_b, n_sf + 1) race surface depth over one turn, the last point repeating the first (m; waviness, roughness)
+    surf_outer: np.ndarray  # the outer race's
+    surf_inner: np.ndarray  # the inner race's, over one turn of the ring
     surf_max: np.ndarray  # (n_b,) largest |outer| + |inner| depth: a ball further off contact skips the lookup
     cage0: np.ndarray  # (n_b,) cage angle = cage0 + cage_rate theta + cage wander
     cage_rate: np.ndarray

@@ -326,12 +326,9 @@ def band_amplitude(freqs, spectrum, f0, rel_tol=0.02):
 
     Examples
     --------
-    >>> fs = 20_000.0
-    >>> t = np.arange(20_000) / fs
-    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
-    >>> freqs, amplitude = envelope_spectrum(x, fs, (2500, 3500))
-    >>> round(band_amplitude(freqs, amplitude, 101.0), 3)  # within 2 % of 101 Hz
-    1.998
+    >>> freqs = np.arange(0.0, 500.0, 0.5)
+    >>> float(band_amplitude(freqs, np.exp(-((freqs - 100.0) / 2.0) ** 2), 101.0))  # within 2 % of 101 Hz
+    1.0
     """
     half = max(rel_tol * f0, 0.5 * _bin_width(freqs))
     return float(spectrum[_max_in(freqs, spectrum, f0 - half, f0 + half)])

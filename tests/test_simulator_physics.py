@@ -291,3 +291,30 @@ def test_fault_on_another_bearing_and_row():
     assert _band_power(rec, 10e3, 20e3) > _band_power(healthy, 10e3, 20e3)
     with pytest.raises(ValueError, match="row"):
         default_scenario(m, "bearing_inner_race", {"row": 2})
+
+
+def test_assembled_drive_train_has_the_torsional_chain_frequencies():
+    """The model's M and K, assembled by the simulator, against the drive train built by hand from
+    the preset: the chain of rotor inertias J_i joined by links k_i, the motor rotor held by the
+    speed controller's spring. On the bearing rig (no gears, so torsion is uncoupled from bending)
+    each of the chain's eigenfrequencies (30.5, 87.3, 126.8 and 832 Hz) is one of the model's."""
+    from scipy.linalg import eigh
+
+    machine = load_machine("bearing_rig")
+    tor = machine.torsion
+    names = list(tor.rotors)
+    K = np.zeros((len(names), len(names)))
+    for link in tor.links:
+        i, j = names.index(link.a), names.index(link.b)
+        K[[i, j], [i, j]] += link.stiffness
+        K[i, j] -= link.stiffness
+        K[j, i] -= link.stiffness
+    K[names.index(tor.motor), names.index(tor.motor)] += tor.motor_stiffness
+    chain = np.sqrt(eigh(K, np.diag([r.inertia for r in tor.rotors.values()]), eigvals_only=True)) / (2 * np.pi)
+    model = simulate(machine, default_scenario(machine), 0.01, 0, Settings(record_forces=True)).diagnostics[
+        "operating_point"].model
+    mass = np.diag(model.M) if model.M.ndim == 1 else model.M
+    full = np.sqrt(np.clip(eigh(model.K, mass, eigvals_only=True), 0, None)) / (2 * np.pi)
+    assert len(chain) == 4 and chain[0] > 10
+    for f in chain:
+        assert np.min(np.abs(full / f - 1)) < 1e-9, f

@@ -430,3 +430,26 @@ def test_reference_radau_bearing_rig():
     acc = np.array([ref.accel(tt, y[:n], y[n:]) for tt, y in zip(sol.t, sol.y.T)]) @ ref.sensor_rows.T
     err = rel_rms(d["accel_internal"], acc)
     assert np.all(err < 1e-2), err
+
+
+def test_force_model_holds_the_separately_tested_constants():
+    """What the reference solver takes from the simulator is what the separately tested functions give:
+    each bearing's Hertz constant (:func:`~datagen.sim.bearing.hertz_constant`, against ISO 16281 and
+    the Brewe-Hamrock forms in test_bearing) with its radial factor, the contact-ellipse constants, and
+    the mesh stiffness table (:func:`~datagen.sim.gear_mesh.mesh_stiffness`, against Tian's integrals in
+    test_gear_mesh)."""
+    import math
+
+    from datagen.sim import bearing as brg
+    from datagen.sim.gear_mesh import mesh_stiffness
+
+    machine, _, rec = run("unsw_spur_gearbox", "healthy", 0.002, record_forces=True)
+    fm = rec.diagnostics["force_model"]
+    bearings = list(machine.bearings.values())
+    np.testing.assert_array_equal(fm.hertz, [brg.hertz_constant(b) for b in bearings])
+    np.testing.assert_allclose(fm.cos_alpha, [math.cos(b.contact_angle) for b in bearings])
+    np.testing.assert_array_equal(fm.ellipse, [brg.contact_ellipse(b)[:, 0] for b in bearings])
+    mesh = machine.meshes[0]
+    table = mesh_stiffness(machine.gears[mesh.driver], machine.gears[mesh.driven], (), (), mesh.samples_per_mesh,
+                           mesh.profile_error_rms, np.random.default_rng(0))
+    np.testing.assert_allclose(fm.k_table[0, :fm.mesh_period[0]], table.k, rtol=1e-12)

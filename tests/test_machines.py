@@ -161,25 +161,25 @@ def test_out_of_range_values_name_their_path():
 
 
 def test_cross_checks():
-    cases = {
-        "bearings.input_de.ball_diameter": ("40 mm", "bearings.input_de.ball_diameter: must be smaller than pitch"),
-        "bearings.input_de.radial_clearance": ("8 mm", "bearings.input_de.radial_clearance: must be smaller than ball"),
-        "bearings.input_de.shaft": ("spindle", "bearings.input_de.shaft: unknown shaft 'spindle'"),
-        "bearings.input_nde.position": ("0.2", "bearings.input_nde.position: 0.2 m lies beyond shaft 'input'"),
-        "gears.wheel.shaft": ("input", "meshes.0: driver and driven are both on shaft 'input'"),
-        "gears.wheel.module": ("4 mm", "meshes.0: pinion and wheel need equal module and pressure angle"),
-        "meshes.0.driven": ("gear9", "meshes.0.driven: unknown gear 'gear9'"),
-        "torsion.links.0.a": ("nowhere", "torsion.links.0.a: 'nowhere' is neither a rotor nor a gear"),
-        "torsion.motor": ("pinion", "torsion.motor: unknown rotor 'pinion'"),
-        "sensors.casing_x.node": ("input_de.race", "sensors.casing_x.node: 'input_de.race' is not"),
-        "sensors.casing_above_output_de.direction": ("x", "sensors.casing_above_output_de.direction: a resonator"),
-        "casing.modes.0.direction": ("y", "casing.modes.1.direction: a second mode in direction 'y'"),
-        "tacho_shaft": ("motor", "tacho_shaft: unknown shaft 'motor'"),
-        "bearings.input_de.radial_clearance": ("-10 um", "bearings.input_de.radial_clearance: a preload"),
-        "shafts.input.unbalance_position": ("200 mm", "shafts.input.unbalance_position: 0.2 m lies beyond"),
-        "sensors.casing_x.path.f_min": ("30 kHz", "sensors.casing_x.path.f_min: 30000 Hz must lie below f_max"),
-    }
-    for path, (value, start) in cases.items():
+    cases = [  # a list: one path may have several checks
+        ("bearings.input_de.ball_diameter", "40 mm", "bearings.input_de.ball_diameter: must be smaller than pitch"),
+        ("bearings.input_de.radial_clearance", "8 mm", "bearings.input_de.radial_clearance: must be smaller than ball"),
+        ("bearings.input_de.shaft", "spindle", "bearings.input_de.shaft: unknown shaft 'spindle'"),
+        ("bearings.input_nde.position", "0.2", "bearings.input_nde.position: 0.2 m lies beyond shaft 'input'"),
+        ("gears.wheel.shaft", "input", "meshes.0: driver and driven are both on shaft 'input'"),
+        ("gears.wheel.module", "4 mm", "meshes.0: pinion and wheel need equal module and pressure angle"),
+        ("meshes.0.driven", "gear9", "meshes.0.driven: unknown gear 'gear9'"),
+        ("torsion.links.0.a", "nowhere", "torsion.links.0.a: 'nowhere' is neither a rotor nor a gear"),
+        ("torsion.motor", "pinion", "torsion.motor: unknown rotor 'pinion'"),
+        ("sensors.casing_x.node", "input_de.race", "sensors.casing_x.node: 'input_de.race' is not"),
+        ("sensors.casing_above_output_de.direction", "x", "sensors.casing_above_output_de.direction: a resonator"),
+        ("casing.modes.0.direction", "y", "casing.modes.1.direction: a second mode in direction 'y'"),
+        ("tacho_shaft", "motor", "tacho_shaft: unknown shaft 'motor'"),
+        ("bearings.input_de.radial_clearance", "-10 um", "bearings.input_de.radial_clearance: a preload"),
+        ("shafts.input.unbalance_position", "200 mm", "shafts.input.unbalance_position: 0.2 m lies beyond"),
+        ("sensors.casing_x.path.f_min", "30 kHz", "sensors.casing_x.path.f_min: 30000 Hz must lie below f_max"),
+    ]
+    for path, value, start in cases:
         with pytest.raises(MachineError) as e:
             load_machine(overrides={path: value})
         assert any(p.startswith(start) for p in problems(e)), (path, problems(e))

@@ -240,7 +240,6 @@ def test_structure_above_the_output_band_is_simulated_and_anti_aliased():
     fs_int = 1 / (d["t_internal"][1] - d["t_internal"][0])
     f, p = signal.welch(d["accel_internal"][:, 0], fs_int, nperseg=4096)
     f_r = m.bearings["de"].pedestal.resonator_frequency
-    near = (f > 0.9 * f_r) & (f < 1.1 * f_r)
     band = (f > 5e3) & (f < 40e3)
     assert abs(f[band][np.argmax(p[band])] / f_r - 1) < 0.1  # the resonance is there, the strongest above 5 kHz
     fo, po = signal.welch(rec.primary, rec.fs, nperseg=1024)

@@ -116,7 +116,7 @@ def mfpt_listing(data: Path, listing: Path, include=None) -> int:
 
 def _write_listing(listing: Path, rows: list[dict]) -> None:
     if not rows:
-        raise SystemExit(f"no recording found under the --data folder")
+        raise SystemExit("no recording found under the --data folder")
     listing.parent.mkdir(parents=True, exist_ok=True)
     with open(listing, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))

@@ -172,7 +172,13 @@ def test_cli_realism_end_to_end(tmp_path, capsys):
     assert rows[("outer_race_1mm", "rms_re_healthy")][5] == "no"  # simulated impacts weaker than the measured
     assert float(rows[("outer_race_1mm", "prominence_bpfo")][3].split(" / ")[1]) > 10
     assert (tmp_path / "r" / "realism.md").read_text().startswith(out)
-    assert 10e3 < (tmp_path / "r" / "realism.png").stat().st_size < 400e3
+    # the figure: a row of PSD and envelope panels per class pair, simulated (blue) over measured (black dashed)
+    from matplotlib.image import imread
+    img = imread(tmp_path / "r" / "realism.png")[..., :3]
+    pairs = len({c[0] for c in rows.values()} - {"simulated"})
+    assert img.shape[0] / img.shape[1] == pytest.approx((2.4 * pairs + 0.6) / 11, rel=0.02)
+    blue = np.all(np.abs(img - np.array([0.122, 0.467, 0.706])) < 0.08, axis=-1)
+    assert blue.sum() > 500 and (img.max(axis=-1) < 0.2).sum() > 500
     # the measured bearing given explicitly (here another one: the lines move)
     code, other, err = run(capsys, "realism", str(sim), str(meas), "--balls", "8", "--ball-diameter", "7.94",
                            "--pitch-diameter", "34.5", "--contact-angle", "0")

@@ -121,12 +121,8 @@ def start_and_interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
     or a kill of every process of the build) once some parts are written; returns the finished process."""
     cmd = [*DATAGEN, "build", str(SLOW), "--out", str(out), "--jobs", "2", "--quiet"]
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
     try:
-        while time.monotonic() < deadline and proc.poll() is None:
-            if len(done_parts(out)) >= 2:
-                break
-            time.sleep(0.02)
+        wait_for_parts(proc, out, 2)
         assert proc.poll() is None, f"the build ended before it could be interrupted: {proc.communicate()}"
         # a Ctrl-C that reaches the main process inside joblib's result retrieval can be lost under
         # heavy load (joblib/loky#477, joblib#181): press it again, as a user would
@@ -152,6 +148,13 @@ def rerun(out: Path) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
 
 
+def wait_for_parts(proc: subprocess.Popen, out: Path, count: int) -> None:
+    """Until the build ``proc`` has completed ``count`` parts or ended (no clock: the module's pytest
+    timeout bounds a build that hangs)."""
+    while proc.poll() is None and len(done_parts(out)) < count:
+        time.sleep(0.02)
+
+
 def done_parts(out: Path) -> list[str]:
     """The parts of an interrupted build that are complete: their file and its summary in .build/."""
     return sorted(p.name for p in (out / ".build").glob("*.part-*.parquet") if p.with_name(p.name + ".json").exists())
@@ -169,9 +172,7 @@ def test_a_dask_worker_killed_mid_build_and_the_build_still_completes_byte_ident
                "--scheduler", cluster.scheduler_address]
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            deadline = time.monotonic() + 120
-            while time.monotonic() < deadline and proc.poll() is None and len(done_parts(out)) < 2:
-                time.sleep(0.02)
+            wait_for_parts(proc, out, 2)
             assert proc.poll() is None, f"the build ended before a worker could be killed: {proc.communicate()}"
             assert len(done_parts(out)) < 16
             killed = next(iter(pids.values()))

@@ -98,7 +98,7 @@ class Reference:
                        + np.interp((ang - fm.ring_rate[b] * th) % TWO_PI, grid, fm.surf_inner[b]))
             depth, width, race = np.zeros(nj), np.zeros(nj), np.zeros(nj, dtype=int)
             for dd in np.flatnonzero(fm.d_bearing == b):
-                extent, table = fm.d_extent[dd], fm.d_table[dd, :fm.d_points[dd]]
+                extent, table = fm.d_extent[dd], fm.d_table[dd]
                 grid = np.linspace(0.0, extent, table.size)
                 pos = fm.d_pos0[dd] + fm.d_rate[dd] * th
                 if fm.d_kind[dd] == 2:  # ball spot: faces the outer race, half a spin later the inner

@@ -356,12 +356,10 @@ def fault_band_amplitudes(freqs, spectrum, f0, n_harmonics=3, rel_tol=0.02):
 
     Examples
     --------
-    >>> fs = 20_000.0
-    >>> t = np.arange(20_000) / fs
-    >>> x = (1 + np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)  # 3 kHz modulated at 100 Hz
-    >>> freqs, amplitude = envelope_spectrum(x, fs, (2500, 3500))
-    >>> fault_band_amplitudes(freqs, amplitude, 100.0, n_harmonics=2).round(3)
-    array([1.998, 0.497])
+    >>> freqs = np.arange(0.0, 500.0, 0.5)
+    >>> lines = np.exp(-((freqs - 100.0) / 2.0) ** 2) + 0.5 * np.exp(-((freqs - 200.0) / 2.0) ** 2)
+    >>> fault_band_amplitudes(freqs, lines, 100.0, n_harmonics=2).round(3)
+    array([1. , 0.5])
     """
     return np.array(
         [band_amplitude(freqs, spectrum, h * f0, rel_tol) for h in range(1, n_harmonics + 1)]

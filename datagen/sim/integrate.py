@@ -140,7 +140,6 @@ class ForceModel(NamedTuple):
     d_width: np.ndarray  # (n_d,) m across the rolling direction
     d_reach: np.ndarray  # (n_d,) m: a defect whose centre is further off the contact's cannot touch it
     d_table: np.ndarray  # (n_d, n_pts) depth (m), entry first in the direction of travel
-    d_points: np.ndarray  # (n_d,) int64, table length in use
     d_steep: np.ndarray  # (n_d, n_pts) int8: a ball at this table point makes the next step refined
     d_pos0: np.ndarray  # (n_d,) defect angle (inner race) or ball spin angle = d_pos0 + d_rate theta
     d_rate: np.ndarray
@@ -199,6 +198,7 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
     n_b = fm.hertz.shape[0]
     n_m = fm.backlash.shape[0]
     n_d = fm.d_bearing.shape[0]
+    n_pts = fm.d_table.shape[1]
     n_sf = fm.surf_outer.shape[1] - 1
     two_pi = 2.0 * np.pi
     inv_two_pi = 1.0 / two_pi
@@ -257,7 +257,6 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                     ball = fm.d_kind[d] == 2
                     j_lo = fm.d_first[d] + fm.d_ball[d] if ball else fm.d_first[d]
                     j_hi = j_lo + 1 if ball else fm.d_first[d] + fm.d_count[d]
-                    n_pts = fm.d_points[d]
                     for j in range(j_lo, j_hi):
                         for half in range(2 if ball else 1):
                             if ball:  # the spot on the ball faces the outer race, half a turn later the inner

@@ -340,8 +340,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
                                      K=hertz[f.bearing]).ball_loads.max() / hertz[f.bearing]) ** (2 / 3) for f in defects]
     races = [1 if _DEFECT_KIND[f.type] == 1 else 0 for f in defects]  # a ball defect's reach: as on the outer race
     profiles = [brg.defect_profile(f, machine.bearings[f.bearing], rng_geometry) for f in defects]
-    n_pts = np.array([len(p.depth) for p in profiles], dtype=np.int64)
-    d_table = np.zeros((len(defects), max(n_pts, default=2)))
+    d_table = np.zeros((len(defects), max((len(p.depth) for p in profiles), default=2)))
     d_pos0, d_rate = np.zeros(len(defects)), np.zeros(len(defects))
     # a race defect of no stated width spans the contact (a ball's diameter is wider than any contact)
     widths = np.array([f.width if f.width is not None else f.size if _DEFECT_KIND[f.type] == 2
@@ -372,7 +371,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
                               rng_slip.spawn(1)[0]), PROCESS_CLOCK, t0)  # its own stream: the cage's stays as it is
     faulty_b = [names.index(f.bearing) for f in defects]
     rel_rate = np.where(kinds == 2, d_rate, np.abs(d_rate - cage_rate[faulty_b])) if defects else np.zeros(0)
-    d_steep = _steep_points(d_table, n_pts, [p.extent for p in profiles], rel_rate, step_angle, refine_depth)
+    d_steep = _steep_points(d_table, [p.extent for p in profiles], rel_rate, step_angle, refine_depth)
 
     n_k = max((t.k.size for t in tables), default=1)
     k_table, e_table = np.zeros((len(tables), n_k)), np.zeros((len(tables), n_k))
@@ -397,7 +396,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
         d_first=as_int([f.row * machine.bearings[f.bearing].n_balls for f in defects]),
         d_count=as_int([machine.bearings[f.bearing].n_balls for f in defects]), d_ball=as_int([f.ball for f in defects]),
         d_extent=np.array([p.extent for p in profiles], dtype=float), d_width=widths.astype(float),
-        d_reach=reach.astype(float), d_table=d_table, d_points=n_pts, d_steep=d_steep,
+        d_reach=reach.astype(float), d_table=d_table, d_steep=d_steep,
         d_pos0=d_pos0, d_rate=d_rate,
         backlash=np.array([m.backlash for m in machine.meshes]), c_mesh=op.mesh_damping.copy(),
         k_table=k_table, e_table=e_table, k_healthy=k_healthy, e_healthy=e_healthy, mesh_faulty=mesh_faulty,
@@ -426,14 +425,12 @@ def _max_speed(speed: SpeedProfile) -> float:
     return max(speed.speed_hz * (1 + speed.amplitude), speed.end_speed_hz or 0.0)
 
 
-def _steep_points(tables: np.ndarray, lengths, extents, rates, step_angle: float, depth_step: float) -> np.ndarray:
+def _steep_points(tables: np.ndarray, extents, rates, step_angle: float, depth_step: float) -> np.ndarray:
     """Table points where the depth a ball sees can change by more than ``depth_step`` in one step,
     widened by two steps of travel on both sides so that refinement starts before the edge.
-    ``lengths``: points in use per table row; ``rates``: angle of the ball relative to the defect per
-    radian of input shaft rotation."""
+    ``rates``: angle of the ball relative to the defect per radian of input shaft rotation."""
     steep = np.zeros(tables.shape, dtype=np.int8)
-    for d, (n, extent, rate) in enumerate(zip(lengths, extents, rates)):
-        table = tables[d, :n]
+    for d, (table, extent, rate) in enumerate(zip(tables, extents, rates)):
         per_step = rate * step_angle / (extent / (table.size - 1))  # table intervals crossed per step
         change = np.abs(np.diff(table)) * max(per_step, 1.0)
         hot = np.flatnonzero(change > depth_step)

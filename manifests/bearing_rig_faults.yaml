@@ -37,9 +37,11 @@ classes:
   - {name: outer_race_0.178, type: bearing_outer_race, bearing: de, size_mm: 0.178, depth_mm: 0.28, angle_deg: {choice: [0, 90, 180]}}
   - {name: outer_race_0.356, type: bearing_outer_race, bearing: de, size_mm: 0.356, depth_mm: 0.28, angle_deg: {choice: [0, 90, 180]}}
   - {name: outer_race_0.533, type: bearing_outer_race, bearing: de, size_mm: 0.533, depth_mm: 0.28, angle_deg: {choice: [0, 90, 180]}}
-  - {name: ball_0.178, type: bearing_ball, bearing: de, size_mm: 0.178, depth_mm: 0.28}
-  - {name: ball_0.356, type: bearing_ball, bearing: de, size_mm: 0.356, depth_mm: 0.28}
-  - {name: ball_0.533, type: bearing_ball, bearing: de, size_mm: 0.533, depth_mm: 0.28}
+  # a ball's spin is less held than the cage: its strikes jitter by spin_slip, cumulatively (measured ball
+  # faults show no clear 2 BSF line)
+  - {name: ball_0.178, type: bearing_ball, bearing: de, size_mm: 0.178, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}}
+  - {name: ball_0.356, type: bearing_ball, bearing: de, size_mm: 0.356, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}}
+  - {name: ball_0.533, type: bearing_ball, bearing: de, size_mm: 0.533, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}}
 
 operating_conditions:
   speed_hz: {uniform: ["1790 rpm", "1800 rpm"]}   # the no-load speed: the motor slows with load (1730 rpm at 3 hp)
@@ -74,6 +76,13 @@ randomize:
   sensors.*.path.gain: {log_uniform: [0.5, 8]}
   sensors.*.path.cross_coupling: {uniform: [0.2, 1.0]}
   sensors.*.mount_frequency: {uniform: ["5 kHz", "30 kHz"]}
+  # the housing's flexible modes between the bearing and the sensor, driven by the force the bearing passes
+  # into it: they carry the bearing's force below the pedestal's own mode (the 0-1 kHz share of measured spectra)
+  sensors.*.path.housing.n_modes: {choice: [20, 40, 80]}
+  sensors.*.path.housing.f_min: {uniform: ["200 Hz", "500 Hz"]}
+  sensors.*.path.housing.density_exponent: {uniform: [0.0, 1.0]}
+  sensors.*.path.housing.modal_mass: {log_uniform: ["20 kg", "200 kg"]}
+  sensors.*.path.housing.damping_ratio: {uniform: [0.01, 0.06]}
 
 min_fault_visibility: 0.01   # a recording whose label the signal cannot show is not written
 

@@ -57,6 +57,13 @@ randomize:
   sensors.*.path.gain: {log_uniform: [0.5, 8]}
   sensors.*.path.cross_coupling: {uniform: [0.2, 1.0]}
   sensors.*.mount_frequency: {uniform: ["5 kHz", "30 kHz"]}
+  # the housing's flexible modes between the bearing and the sensor, driven by the force the bearing passes
+  # into it: they carry the bearing's force below the pedestal's own mode (the 0-1 kHz share of measured spectra)
+  sensors.*.path.housing.n_modes: {choice: [20, 40, 80]}
+  sensors.*.path.housing.f_min: {uniform: ["200 Hz", "500 Hz"]}
+  sensors.*.path.housing.density_exponent: {uniform: [0.0, 1.0]}
+  sensors.*.path.housing.modal_mass: {log_uniform: ["20 kg", "200 kg"]}
+  sensors.*.path.housing.damping_ratio: {uniform: [0.01, 0.06]}
 min_fault_visibility: 0.01   # a recording whose label the signal cannot show is not written
 splits:
   fractions: {train: 0.8, validation: 0.2}

@@ -39,7 +39,7 @@ classes:
   # (min_fault_visibility drops them), hence the larger count: about 75 are written
   - {name: outer_race, count: 140, type: bearing_outer_race, bearing: test, size_mm: {uniform: [0.4, 0.8]}, depth_mm: {uniform: [0.5, 1.0]}, angle_deg: {uniform: [-120, 120]}}
   # pit 3 mm in diameter x 5 mm deep on one ball
-  - {name: ball, type: bearing_ball, bearing: test, size_mm: {uniform: [1.0, 3.0]}, depth_mm: {uniform: [1.0, 4.5]}}   # 5 mm stated; the validator bounds it below the ball radius
+  - {name: ball, type: bearing_ball, bearing: test, size_mm: {uniform: [1.0, 3.0]}, depth_mm: {uniform: [1.0, 4.5]}, spin_slip: {uniform: [0.03, 0.3]}}   # 5 mm stated; the validator bounds it below the ball radius
 
 operating_conditions:
   speed_hz: {uniform: [13.0, 25.5]}     # 800-1400 rpm motor speed, the 1X 0-8 % above it
@@ -74,6 +74,13 @@ randomize:
   sensors.*.path.gain: {log_uniform: [0.5, 8]}
   sensors.*.path.cross_coupling: {uniform: [0.2, 1.0]}
   sensors.*.mount_frequency: {uniform: ["5 kHz", "30 kHz"]}
+  # the housing's flexible modes between the bearing and the sensor, driven by the force the bearing passes
+  # into it: they carry the bearing's force below the pedestal's own mode (the 0-1 kHz share of measured spectra)
+  sensors.*.path.housing.n_modes: {choice: [20, 40, 80]}
+  sensors.*.path.housing.f_min: {uniform: ["200 Hz", "500 Hz"]}
+  sensors.*.path.housing.density_exponent: {uniform: [0.0, 1.0]}
+  sensors.*.path.housing.modal_mass: {log_uniform: ["20 kg", "200 kg"]}
+  sensors.*.path.housing.damping_ratio: {uniform: [0.01, 0.06]}
 
 min_fault_visibility: 0.01   # a recording whose label the signal cannot show is not written
 

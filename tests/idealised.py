@@ -19,7 +19,8 @@ def ideal_overrides(name: str) -> dict:
     if m.motor is not None:
         out.update({f"motor.{k}": 0 for k in ("magnetic_pull", "bar_pass_force", "torque_ripple", "rated_speed_drop")})
     for s in m.sensors:
-        out.update({f"sensors.{s}.path.n_modes": 0, f"sensors.{s}.mount_frequency": None, f"sensors.{s}.highpass": 0})
+        out.update({f"sensors.{s}.path.n_modes": 0, f"sensors.{s}.path.housing.n_modes": 0,
+                    f"sensors.{s}.mount_frequency": None, f"sensors.{s}.highpass": 0})
     return out
 
 

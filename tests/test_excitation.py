@@ -14,7 +14,8 @@ BEARINGS = ("de", "nde")
 SILENT = {  # the bearing rig with every excitation off and a rigid, noiseless measurement chain
     "background.force_density": 0, "motor.magnetic_pull": 0, "motor.bar_pass_force": 0, "motor.torque_ripple": 0,
     "motor.rated_speed_drop": 0, "shafts.rotor.unbalance": 0, "shafts.rotor.misalignment_force": 0,
-    "sensors.de_accel.path.n_modes": 0, "sensors.de_accel.mount_frequency": None, "sensors.de_accel.highpass": 0,
+    "sensors.de_accel.path.n_modes": 0, "sensors.de_accel.path.housing.n_modes": 0,
+    "sensors.de_accel.mount_frequency": None, "sensors.de_accel.highpass": 0,
     "sensors.de_accel.noise_floor": 0, "sensors.de_accel.adc_bits": 0, "operating.speed_hz": 30,
     **{f"bearings.{b}.surface.{k}": 0 for b in BEARINGS for k in ("waviness", "roughness", "ball_size_spread")},
     **{f"bearings.{b}.{k}": 0 for b in BEARINGS for k in ("slip", "cage_slip")},
@@ -115,18 +116,21 @@ def test_ball_defect_wander_statistics():
 
 
 def test_ball_strikes_are_not_locked_to_the_nominal_spin():
-    """The spin slips as the cage does: with slip the high harmonics of 2 BSF smear, without they stay."""
+    """The spin slips (``spin_slip``, cumulative): with slip the harmonics of 2 BSF smear, without they
+    stay; at the default 0.1 even the fundamental line is gone, as in measured ball faults."""
     from datagen.diagnostics import envelope_spectrum
     from datagen.diagnostics.realism import envelope_band, fault_lines, line_prominence, machine_geometry
 
     def harmonic(slip, k):
-        m = rig(**{f"bearings.{b}.slip": slip for b in BEARINGS})
-        rec = simulate(m, default_scenario(m, "bearing_ball", {"axis_wander": 0.0, "size": 0.5e-3}), 2.0, seed=4)
+        m = rig()
+        fault = {"axis_wander": 0.0, "size": 0.5e-3, "spin_slip": slip}
+        rec = simulate(m, default_scenario(m, "bearing_ball", fault), 2.0, seed=4)
         f0 = fault_lines(machine_geometry(m), rec.labels["speed_hz"])["two_bsf"]
         f, s = envelope_spectrum(rec.primary, rec.fs, envelope_band(rec.fs))
         return line_prominence(f, s, k * f0).prominence
 
     assert harmonic(0.0, 6) > 3 * harmonic(0.03, 6)
+    assert harmonic(0.0, 1) > 3 * harmonic(0.1, 1)
 
 
 def test_misalignment_2x_matches_the_linearised_model():
@@ -228,3 +232,28 @@ def test_fluctuating_speed_drives_the_tacho_and_the_fault_kinematics():
     in_time = line_prominence(f, s, 30.0 * order).prominence
     print(f"BPFO order line {in_angle:.1f} at equal angle steps, {in_time:.1f} in time")
     assert in_angle > 10 and in_angle > 4 * in_time
+
+
+def test_housing_mode_carries_the_pedestal_force_as_its_modal_accelerance():
+    """A housing mode driven by the force the de pedestal passes to its support: the sensor gains
+    ``A(i w) F`` at 1X, ``A = -w^2 / (m (w_k^2 - w^2 + 2 i zeta w w_k))``, with ``F = (k + i w c)(q_p - q_c)``
+    of the linearised model under the unbalance (independent of the filter's own rows)."""
+    u, f_k, zeta, m_k = 500e-6, 36.0, 0.05, 10.0
+    housing = {"sensors.de_accel.path.housing.n_modes": 1, "sensors.de_accel.path.housing.f_min": f_k,
+               "sensors.de_accel.path.housing.f_max": f_k * (1 + 1e-9), "sensors.de_accel.path.housing.modal_mass": m_k,
+               "sensors.de_accel.path.housing.mass_spread": 0, "sensors.de_accel.path.housing.damping_ratio": zeta,
+               "sensors.de_accel.path.housing.damping_spread": 0}
+    m = rig(**{"shafts.rotor.unbalance": u, **housing})
+    rec = simulate(m, default_scenario(m), 1.0, seed=2)
+    plain = simulate(rig(**{"shafts.rotor.unbalance": u}), default_scenario(m), 1.0, seed=2)
+    op = rec.diagnostics["operating_point"]
+    w = 2 * np.pi * 30.0
+    fx, fy = (lever(op.model, m, "rotor", None, d) for d in "xy")
+    M = np.diag(op.model.M) if op.model.M.ndim == 1 else op.model.M
+    q = np.linalg.solve(op.K0 - w**2 * M + 1j * w * op.C0, u * w**2 * (fx - 1j * fy))
+    ped = m.bearings["de"].pedestal
+    force = (ped.stiffness + 1j * w * ped.damping) * (q[op.model.index("de.pedestal.y")] - q[op.model.index("casing.y")])
+    wk = 2 * np.pi * f_k
+    expected = abs(-w**2 / (m_k * (wk**2 - w**2 + 2j * zeta * w * wk)) * force)
+    assert line(rec.primary - plain.primary, rec.fs, 30.0) == pytest.approx(expected, rel=0.02)
+    assert expected > 0.3 * line(plain.primary, plain.fs, 30.0)  # a visible share of the line

@@ -303,7 +303,8 @@ def test_output_matches_internal_signal(ovs):
     """Regression (the anti-alias FIR once carried a gain of ``oversampling`` and the output ran one
     internal step ahead of ``t_out``): output sample k is the internal signal at ``t_out[k]``,
     low-passed, at unit gain; one internal step later it fits clearly worse."""
-    rigid = {"sensors.de_accel.path.n_modes": 0, "sensors.de_accel.mount_frequency": None,
+    rigid = {"sensors.de_accel.path.n_modes": 0, "sensors.de_accel.path.housing.n_modes": 0,
+             "sensors.de_accel.mount_frequency": None,
              "sensors.de_accel.highpass": 0, "sensors.de_accel.noise_floor": 0}  # the decimation alone
     _, _, rec = run("bearing_rig", "bearing_outer_race", 0.2, seed=3, record_forces=True, oversampling=ovs,
                     passband=0.45, overrides=rigid)

@@ -153,6 +153,8 @@ def test_out_of_range_values_name_their_path():
         "sensors.casing_x.path.gain": (-1, "must be >= 0"),
         "sensors.casing_x.adc_bits": (4, "must be 0 (off) or in [8, 32]"),
         "bearings.input_de.surface.waviness_orders": (1, "must be >= 2"),
+        "sensors.casing_x.path.housing.density_exponent": (3, "must be in [0, 3)"),
+        "sensors.casing_x.path.housing.modal_mass": ("0 kg", "must be > 0"),
     }
     for path, (value, reason) in cases.items():
         with pytest.raises(MachineError) as e:
@@ -178,6 +180,8 @@ def test_cross_checks():
         ("bearings.input_de.radial_clearance", "-10 um", "bearings.input_de.radial_clearance: a preload"),
         ("shafts.input.unbalance_position", "200 mm", "shafts.input.unbalance_position: 0.2 m lies beyond"),
         ("sensors.casing_x.path.f_min", "30 kHz", "sensors.casing_x.path.f_min: 30000 Hz must lie below f_max"),
+        ("sensors.casing_x.path.housing.n_modes", 10, "sensors.casing_x.path.housing.n_modes: housing modes are "
+         "driven by a bearing pedestal's force, and 'casing' is not a bearing's node"),
     ]
     for path, value, start in cases:
         with pytest.raises(MachineError) as e:

@@ -4,11 +4,13 @@ manifest, 0 on a good one."""
 import copy
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
 from datagen.dataset.manifest import ManifestError, load_manifest, manifest_from_dict
 from datagen.dataset.sampling import plan
+from datagen.sim.scenario import BearingFault
 from cli_runner import run
 
 MANIFESTS = Path(__file__).resolve().parents[1] / "manifests"
@@ -405,3 +407,21 @@ def test_val_names_the_validation_split():
     assert {s.split for s in plan(m)} == {"train", "validation", "test"}
     assert m.hash == manifest_from_dict(copy.deepcopy(BASE) | {"splits": {"fractions": spelled}}).hash
     assert manifest_from_dict(copy.deepcopy(BASE)).split_names == ("train", "validation", "test")  # the default
+
+
+def test_ball_spin_fields_reach_the_fault_and_are_checked():
+    """``axis_wander_deg`` and ``spin_slip`` of a ball fault: defaults of the physics when absent, in
+    degrees and as a fraction, range-checked at both ends; race faults do not take them."""
+    d = copy.deepcopy(BASE)
+    d["classes"][1] = {"name": "ball", "type": "bearing_ball", "size_mm": 1.0, "axis_wander_deg": {"uniform": [5, 30]},
+                       "spin_slip": {"uniform": [0.03, 0.3]}}
+    faults = [s.scenario.faults[0] for s in plan(manifest_from_dict(d)) if s.label_name == "ball"]
+    assert faults and all(np.radians(5) <= f.axis_wander <= np.radians(30) and 0.03 <= f.spin_slip <= 0.3
+                          for f in faults)
+    d["classes"][1] = {"name": "ball", "type": "bearing_ball", "size_mm": 1.0}
+    plain = [s.scenario.faults[0] for s in plan(manifest_from_dict(d)) if s.label_name == "ball"]
+    assert all(f.axis_wander == pytest.approx(BearingFault("bearing_ball", "x").axis_wander, rel=1e-9)
+               and f.spin_slip == 0.1 for f in plain)
+    assert problems(lambda b: b["classes"].__setitem__(1, {**d["classes"][1], "spin_slip": {"uniform": [0.1, 1.5]}})) == [
+        "classes[1].spin_slip: must be in [0, 1), got 1.5 (at the high end of uniform [0.1, 1.5])"]
+    assert any("spin_slip" in p for p in problems(setter("classes/1/spin_slip", 0.1)))  # an outer race takes none

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from datagen.machines.schema import Sensor, TransferPath
+from datagen.machines.schema import HousingModes, Sensor, TransferPath
 from datagen.sim.sensors import Decimator, PathFilter, _biquad, acquire, antialias_filter, tacho_pulses
 
 FS_OUT, Q = 48e3, 4
@@ -29,12 +29,22 @@ def test_in_band_tone_is_kept_with_zero_phase(f0):
     assert np.max(np.abs(y - expected)) < 1e-3
 
 
-@pytest.mark.parametrize("f0", [24.5e3, 30e3, 60e3, 90e3])
-def test_band_above_output_nyquist_is_rejected(f0):
+@pytest.mark.parametrize("f0", [26.5e3, 30e3, 60e3, 90e3])
+def test_band_above_the_stopband_is_rejected(f0):
     fs = Q * FS_OUT
     x = np.sin(2 * np.pi * f0 * np.arange(40000) / fs)
     y = _decimate(x, 500, 9000, blocks=3)
     assert np.max(np.abs(y)) < 10 ** (-85 / 20)
+
+
+def test_output_nyquist_is_at_half_amplitude_as_a_sigma_delta_converter():
+    """Pass 0.45, stop 0.55 of the output rate: the transition is centred on Nyquist (gain 0.5),
+    so a measured-like spectrum keeps its top band (a filter ending at Nyquist would take it to -90 dB)."""
+    h = antialias_filter(Q)
+    gain = lambda f: abs(np.sum(h * np.exp(-2j * np.pi * f / (Q * FS_OUT) * np.arange(len(h)))))  # noqa: E731
+    assert gain(0.5 * FS_OUT) == pytest.approx(0.5, abs=0.01)
+    assert gain(0.45 * FS_OUT) == pytest.approx(1.0, abs=1e-3)
+    assert gain(0.55 * FS_OUT) < 10 ** (-85 / 20)
 
 
 def test_blocks_do_not_change_the_result():
@@ -95,7 +105,7 @@ def test_biquad_is_scipys_bilinear_transform(f, zeta, relative):
     fs = 192e3
     w = 2 * fs * np.tan(np.pi * f / fs)
     b, a = signal.bilinear([1.0, 0.0, 0.0] if relative else [2 * zeta * w, w * w], [1.0, 2 * zeta * w, w * w], fs)
-    assert np.allclose(_biquad(f, zeta, fs, relative), np.concatenate([b, a]) / a[0], rtol=1e-12, atol=1e-14)
+    assert np.allclose(_biquad(f, zeta, fs, "relative" if relative else "absolute"), np.concatenate([b, a]) / a[0], rtol=1e-12, atol=1e-14)
 
 
 def test_path_mode_closed_form():
@@ -177,3 +187,39 @@ def test_tones():
     x = tones(t, [50.0, 1234.0], [1.0, 0.25], [0.0, 1.0])
     spec = np.abs(np.fft.rfft(x)) * 2 / len(x)
     assert spec[50] == pytest.approx(1.0, rel=1e-6) and spec[1234] == pytest.approx(0.25, rel=1e-6)
+
+
+def _housing_path(**kw):
+    return PathFilter(Sensor("de.pedestal", path=TransferPath(housing=HousingModes(**kw))), 192e3, np.random.default_rng(5))
+
+
+def test_housing_mode_is_a_modal_accelerance():
+    """Driven by ``F''`` of a force ``F = sin(w t)``: ``|A(i w)| = w^2 / (m |w_k^2 - w^2 + 2 i zeta w w_k|)``,
+    ``1 / m`` far above the mode and ``1 / (2 zeta m)`` at it; the bilinear filter has the analog one's
+    response at the warped ``w_a = 2 fs tan(w / (2 fs))`` (1.9 % at 15 kHz, nothing at the mode)."""
+    fs, f_k, zeta, m_k = 192e3, 2000.0, 0.04, 3.0
+    path = _housing_path(n_modes=1, f_min=f_k, f_max=f_k, modal_mass=m_k, mass_spread=0.0, damping_ratio=zeta,
+                         damping_spread=0.0)
+    n = 2**16
+    t = np.arange(n) / fs
+    for f in (300.0, 2000.0, 15000.0):
+        w, wk = 2 * np.pi * f, 2 * np.pi * f_k
+        force_dd = -w**2 * np.sin(w * t)
+        y = path(0 * t, 0 * t, force_dd, 0 * t)[n // 2:]
+        basis = np.column_stack([np.sin(w * t), np.cos(w * t)])[n // 2:]
+        got = np.hypot(*np.linalg.lstsq(basis, y, rcond=None)[0])
+        wa = 2 * fs * np.tan(w / (2 * fs))
+        assert got == pytest.approx(w**2 / (m_k * abs(wk**2 - wa**2 + 2j * zeta * wa * wk)), rel=1e-3)
+    path.housing.zi[:] = 0.0
+    assert np.array_equal(path(t, t), t)  # without the support force the housing is silent
+
+
+@pytest.mark.parametrize("a", [0.0, 1.0, 2.0])
+def test_housing_modal_density_and_masses(a):
+    """``N(< f) ~ f^a`` between the limits (a = 0: log-uniform) and modal masses of the stated median."""
+    lo, hi, n = 100.0, 20e3, 4000
+    h = _housing_path(n_modes=n, f_min=lo, f_max=hi, density_exponent=a, modal_mass=7.0).housing
+    f = np.array([300.0, 2e3, 8e3])
+    cdf = np.log(f / lo) / np.log(hi / lo) if a == 0 else (f**a - lo**a) / (hi**a - lo**a)
+    assert np.mean(h.freqs[:, None] < f, axis=0) == pytest.approx(cdf, abs=0.03)
+    assert np.median(1 / h.inverse_masses) == pytest.approx(7.0, rel=0.1)

@@ -72,7 +72,8 @@ Fault fields. Bearing faults (``bearing_outer_race``, ``bearing_inner_race``, ``
 ``bearing``, ``row``, ``ball`` (ball faults), ``extent`` (``localized`` | ``extended``, race faults),
 ``size_mm`` (localized: spall length along the surface), ``width_mm`` (localized: across it; the
 share of the contact it covers loses support; default: a race defect spans the contact, a ball
-defect is as wide as long), ``depth_mm``, ``angle_deg`` (race faults:
+defect is as wide as long), ``axis_wander_deg`` and ``spin_slip`` (ball faults: the spin axis's wander,
+std of the defect's latitude, default 17 deg; the cumulative jitter of its strikes, default 0.1), ``depth_mm``, ``angle_deg`` (race faults:
 centre from the centre of the load zone), ``entry``/``exit`` (ramp fractions), ``arc_deg`` and
 ``roughness_um`` (extended). Gear faults (``gear_crack``, ``gear_spall``, ``gear_chipped_tooth``,
 ``gear_missing_tooth``): ``gear``, ``tooth``, ``n_teeth`` (adjacent faulty teeth, at most all but one),
@@ -209,6 +210,7 @@ BEARING_FIELDS = {
     "bearing": ("bearing", NAME), "row": ("row", INT), "ball": ("ball", INT), "size_mm": ("size", MM),
     "depth_mm": ("depth", MM), "angle_deg": ("angle", DEGREES), "entry": ("entry", FLOAT), "exit": ("exit", FLOAT),
     "arc_deg": ("arc", DEGREES), "roughness_um": ("roughness", UM), "width_mm": ("width", MM),
+    "axis_wander_deg": ("axis_wander", DEGREES), "spin_slip": ("spin_slip", FLOAT),
 }
 GEAR_FIELDS = {
     "gear": ("gear", NAME), "tooth": ("tooth", INT), "n_teeth": ("n_teeth", INT), "severity": ("severity", FLOAT),
@@ -226,7 +228,8 @@ def applicable_fields(fault_type: str, extent: str) -> tuple[str, ...]:
         shape = ("size_mm", "width_mm") if extent == "localized" else ("arc_deg", "roughness_um")
         return ("bearing", "row", *shape, "depth_mm", "angle_deg", "entry", "exit")
     if fault_type == "bearing_ball":
-        return ("bearing", "row", "ball", "size_mm", "width_mm", "depth_mm", "entry", "exit")
+        return ("bearing", "row", "ball", "size_mm", "width_mm", "depth_mm", "entry", "exit", "axis_wander_deg",
+                "spin_slip")
     common = ("gear", "tooth", "n_teeth")
     return common + {"gear_crack": ("severity", "crack_depth_mm", "crack_angle_deg"),
                      "gear_spall": ("severity", "spall_length_mm", "spall_position", "spall_depth_um"),

@@ -113,6 +113,15 @@ sensors:
       participation_spread: {value: 1.0, unit: "-", source: "[A]"}
       gain: {value: 2, unit: "-", source: "[A] the housing's accelerance above its modes over the rigid transmission, minus 1 (measured housings rise 6-20 dB over 1-10 kHz)"}
       cross_coupling: {value: 0.5, unit: "-", source: "[A] housing modes are not aligned with the sensor axis"}
+      housing:  # the housing's flexible modes, driven by the force the bearing passes into it
+        n_modes: {value: 40, unit: "-", source: "[A] modes of the housing and frame between the bearing and the sensor below 20 kHz"}
+        f_min: {value: 250, unit: Hz, source: "[A] first flexible mode of a small motor or bearing housing, 200-500 Hz"}
+        f_max: {value: 20, unit: kHz, source: "[A]"}
+        density_exponent: {value: 0.5, unit: "-", source: "[A] between log-uniform (0) and a plate's uniform density (1)"}
+        modal_mass: {value: 50, unit: kg, source: "[A] effective modal mass at the sensor; calibrated so that below the pedestal's mode the housing carries the bearing's force at about the pedestal's own accelerance"}
+        mass_spread: {value: 1.0, unit: "-", source: "[A] mode shapes' random amplitude at the bearing and the sensor"}
+        damping_ratio: {value: 0.03, unit: "-", source: "[A] bolted steel housing, 1-5 %"}
+        damping_spread: {value: 0.4, unit: "-", source: "[A]"}
     mount_frequency: {value: 9, unit: kHz, source: "[R] magnetic base, 5-10 kHz (the CWRU rig's sensors are on magnets)"}
     mount_damping_ratio: {value: 0.05, unit: "-", source: "[R] Q 10-30"}
     highpass: {value: 0.5, unit: Hz, source: "[R] ICP coupler corner, 0.3-3 Hz"}

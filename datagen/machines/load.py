@@ -507,6 +507,13 @@ def _check_sensors(m: Machine) -> list[str]:
             out.append(f"sensors.{name}.direction: a resonator moves in y only")
         if s.path.n_modes and not s.path.f_min < s.path.f_max:
             out.append(f"sensors.{name}.path.f_min: {s.path.f_min:g} Hz must lie below f_max ({s.path.f_max:g} Hz)")
+        housing = s.path.housing
+        if housing.n_modes and not housing.f_min < housing.f_max:
+            out.append(f"sensors.{name}.path.housing.f_min: {housing.f_min:g} Hz must lie below f_max "
+                       f"({housing.f_max:g} Hz)")
+        if housing.n_modes and part not in m.bearings:
+            out.append(f"sensors.{name}.path.housing.n_modes: housing modes are driven by a bearing pedestal's "
+                       f"force, and {s.node!r} is not a bearing's node")
     return out
 
 

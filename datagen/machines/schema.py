@@ -153,6 +153,28 @@ class Casing:
 
 
 @dataclass(frozen=True)
+class HousingModes:
+    """The housing's flexible modes between a bearing and the sensor, driven by the force the bearing's
+    pedestal passes into its support: the sensor's accelerance adds
+    ``sum_k s^2 / (m_k (s^2 + 2 zeta_k w_k s + w_k^2))`` (modal superposition: each mode adds ``1 / m_k``
+    above its frequency and ``1 / (2 zeta_k m_k)`` at it, so the accelerance rises with the number of
+    modes below a frequency, as a measured housing's does). Drawn per recording: ``n_modes`` frequencies
+    in ``[f_min, f_max]`` with ``N(< f) ~ f^density_exponent`` (1: as many per hertz everywhere, as a
+    plate; 2: density growing with frequency, as a solid; 0: log-uniform, as many per octave), damping
+    ratios log-normal about ``damping_ratio``, effective modal masses at the sensor ``m_k`` log-normal
+    about ``modal_mass`` (``mass_spread``: the mode shapes' random amplitude at the two points)."""
+
+    n_modes: int = 0
+    f_min: float = 200.0  # Hz
+    f_max: float = 20e3  # Hz
+    density_exponent: float = 1.0
+    modal_mass: float = 20.0  # kg, median effective mass of a mode at the sensor
+    mass_spread: float = 1.0  # std of ln(m_k)
+    damping_ratio: float = 0.03  # median
+    damping_spread: float = 0.4  # std of ln(damping ratio)
+
+
+@dataclass(frozen=True)
 class TransferPath:
     """Structural modes between the node and the accelerometer, drawn per recording from these ranges:
     ``n_modes`` frequencies log-uniform in ``[f_min, f_max]``, damping ratios log-normal about
@@ -167,6 +189,7 @@ class TransferPath:
     participation_spread: float = 1.0  # std of ln(participation)
     gain: float = 1.0  # sum of the participations: the sensor's accelerance above the modes is 1 + gain
     cross_coupling: float = 0.0  # modes lean off the sensor axis by up to this fraction of 90 deg
+    housing: HousingModes = field(default_factory=HousingModes)
 
 
 @dataclass(frozen=True)

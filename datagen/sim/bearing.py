@@ -430,6 +430,8 @@ def fault_problems(fault: BearingFault, bearing: Bearing, n_points: int = _TABLE
         out.append(f"width: must be > 0 (or none: the default), got {fault.width * 1e3:g} mm")
     if not fault.axis_wander >= 0.0:
         out.append(f"axis_wander: must be >= 0, got {fault.axis_wander:g} rad")
+    if not 0.0 <= fault.spin_slip < 1.0:
+        out.append(f"spin_slip: must be in [0, 1), got {fault.spin_slip:g}")
     return out
 
 

@@ -52,7 +52,9 @@ class BearingFault:
     ``entry`` and ``exit`` are fractions of the length over which the depth ramps in (gradual) and out
     (abrupt). ``roughness`` is the rms depth variation of an extended fault. A ball defect meets a
     race only while the wandering spin axis brings it into the contact: its latitude off the rolling
-    track is a random process of standard deviation ``axis_wander``. Across the rolling direction a
+    track is a random process of standard deviation ``axis_wander``, and its strikes, half a spin
+    turn apart, jitter by ``spin_slip`` cumulatively (a ball's spin is less held than the cage: strikes
+    of measured ball faults rarely line up into a clear 2 BSF line). Across the rolling direction a
     defect covers ``width`` of the contact ellipse: that share of the contact's load (the Hertz
     pressure integrated over the strip, :func:`~datagen.sim.bearing.contact_share`) loses its
     depth, the rest keeps its approach.
@@ -72,6 +74,7 @@ class BearingFault:
     ball: int = 0
     width: float | None = None  # m across the rolling direction; None: a race defect spans the contact, a ball defect's is its size
     axis_wander: float = 0.3  # rad, std of a ball defect's latitude from the rolling track (spin-axis wander)
+    spin_slip: float = 0.1  # cumulative jitter of a ball defect's strike intervals (the cage's is the bearing's slip)
 
 
 @dataclass(frozen=True)

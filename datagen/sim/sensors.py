@@ -3,6 +3,7 @@ accelerometer and converter, tacho pulses, background noise."""
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -10,13 +11,17 @@ from numpy.lib.stride_tricks import sliding_window_view
 from scipy import signal
 
 
-def antialias_filter(oversampling: int, passband: float = 0.4, attenuation_db: float = 90.0) -> np.ndarray:
+def antialias_filter(oversampling: int, passband: float = 0.45, attenuation_db: float = 90.0,
+                     stopband: float = 0.55) -> np.ndarray:
     """Linear-phase Kaiser low-pass FIR for decimation by ``oversampling`` (Kaiser 1974; scipy.signal
-    ``kaiserord``/``firwin``): flat to ``passband * fs_out``, at least ``attenuation_db`` down from the
-    output Nyquist frequency ``fs_out / 2``. Odd length, unit DC gain."""
-    width = (0.5 - passband) / oversampling  # transition band, in units of the internal rate
+    ``kaiserord``/``firwin``): flat to ``passband * fs_out``, at least ``attenuation_db`` down from
+    ``stopband * fs_out``, half amplitude midway. The defaults are a sigma-delta converter's decimation
+    filter (pass 0.45, stop 0.55 of the output rate): the band up to the output Nyquist frequency keeps
+    content, and what lies within 0.05 fs_out above it folds back attenuated, as in a measured
+    spectrum. Odd length, unit DC gain."""
+    width = (stopband - passband) / oversampling  # transition band, in units of the internal rate
     numtaps, beta = signal.kaiserord(attenuation_db, 2 * width)
-    cutoff = (passband + 0.5) / oversampling  # fraction of the internal Nyquist frequency
+    cutoff = (passband + stopband) / oversampling  # fraction of the internal Nyquist frequency
     return signal.firwin(numtaps | 1, cutoff, window=("kaiser", beta))
 
 
@@ -68,48 +73,91 @@ class PathFilter:
     """The structure between a node and its accelerometer and the accelerometer's mounting, as a
     linear filter at the internal rate ``fs``, applied block by block (state carried).
 
-    ``y = H_mount(s) (x + sum_k p_k R_k(s) (cos b_k x + sin b_k x_cross))``: the node's motion
-    ``x`` along the sensor axis reaches it rigidly, and each structural mode adds its motion relative
-    to the node, ``R_k(s) = s^2 / (s^2 + 2 zeta_k w_k s + w_k^2)`` per unit of base acceleration
-    (0 well below the mode, ``1 / (2 zeta_k)`` at it, 1 above it: the sensor's accelerance rises over
-    the modes, as a measured housing's does), driven along its own direction ``b_k`` off the sensor
-    axis (uniform within ``+-cross_coupling 90 deg``); the participations ``p_k`` add up to
-    ``gain``. The mounting is a base-excited oscillator,
-    ``H_mount(s) = (2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``. Modes are drawn per recording
-    from the sensor's :class:`~datagen.machines.schema.TransferPath` ranges with ``rng``:
-    frequencies log-uniform in ``[f_min, min(f_max, 0.45 fs)]``, damping ratios and participations
-    log-normal. Each biquad is the bilinear transform pre-warped at its own frequency. The path is
-    taken as light: it does not load the node (no reaction on the model)."""
+    ``y = H_mount(s) (x + sum_k p_k R_k(s) (cos b_k x + sin b_k x_cross) + sum_j A_j(s) (cos c_j F + sin c_j F_cross))``:
+    the node's motion ``x`` along the sensor axis reaches it rigidly, and each structural mode adds its
+    motion relative to the node, ``R_k(s) = s^2 / (s^2 + 2 zeta_k w_k s + w_k^2)`` per unit of base
+    acceleration (0 well below the mode, ``1 / (2 zeta_k)`` at it, 1 above it: the sensor's accelerance
+    rises over the modes, as a measured housing's does), driven along its own direction ``b_k`` off the
+    sensor axis (uniform within ``+-cross_coupling 90 deg``); the participations ``p_k`` add up to
+    ``gain``. The housing's modes (:class:`~datagen.machines.schema.HousingModes`) are driven by the
+    force ``F`` the node's pedestal passes into its support, with the modal accelerance
+    ``A_j(s) = s^2 / (m_j (s^2 + 2 zeta_j w_j s + w_j^2))``: they carry the bearing's force to the
+    sensor below the pedestal's own mode too, where its motion ``x`` is small. They take ``F''`` (the
+    model gives accelerations; ``s^2 F`` through ``1 / (m_j (s^2 + ...))`` is the same filter, proper).
+    The mounting is a base-excited oscillator, ``H_mount(s) = (2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``.
+    Modes are drawn per recording from the sensor's :class:`~datagen.machines.schema.TransferPath`
+    ranges with ``rng``, below ``0.45 fs``. Each biquad is the bilinear transform pre-warped at its own
+    frequency. The path is taken as light: it does not load the node (no reaction on the model)."""
 
     def __init__(self, sensor, fs: float, rng: np.random.Generator):
-        path = sensor.path
-        hi = min(path.f_max, 0.45 * fs)
-        self.freqs = np.exp(rng.uniform(math.log(path.f_min), math.log(max(hi, path.f_min)), path.n_modes))
-        self.zetas = np.clip(path.damping_ratio * np.exp(path.damping_spread * rng.standard_normal(path.n_modes)),
-                             1e-3, 0.5)
-        p = np.exp(path.participation_spread * rng.standard_normal(path.n_modes))
-        self.shares = path.gain * p / p.sum() if path.n_modes else p
-        self.modes = np.array([_biquad(f, z, fs, relative=True) for f, z in zip(self.freqs, self.zetas)]).reshape(-1, 1, 6)
-        self.zi = np.zeros((path.n_modes, 1, 2))
+        path, housing = sensor.path, sensor.path.housing
+        self.freqs, self.zetas, self.shares = _draw_modes(
+            rng, path.n_modes, path.f_min, min(path.f_max, 0.45 * fs), 0.0, path.damping_ratio,
+            path.damping_spread, path.participation_spread, path.gain)
+        self.modes = np.array([_biquad(f, z, fs, "relative") for f, z in zip(self.freqs, self.zetas)]).reshape(-1, 6)
+        self.zi = np.zeros((path.n_modes, 2))
         self.angles = rng.uniform(-1.0, 1.0, path.n_modes) * path.cross_coupling * math.pi / 2
+        self.housing = None
+        if housing.n_modes:
+            freqs, zetas, inverse_masses = _draw_modes(
+                rng, housing.n_modes, housing.f_min, min(housing.f_max, 0.45 * fs), housing.density_exponent,
+                housing.damping_ratio, housing.damping_spread, housing.mass_spread, None)
+            inverse_masses /= housing.modal_mass
+            angles = rng.uniform(-1.0, 1.0, housing.n_modes) * path.cross_coupling * math.pi / 2
+            self.housing = _Modes(freqs, zetas, inverse_masses, angles,
+                                  np.array([_biquad(f, z, fs, "compliance") for f, z in zip(freqs, zetas)]),
+                                  np.zeros((housing.n_modes, 2)))
         self.mount = None
         if sensor.mount_frequency is not None and sensor.mount_frequency < 0.45 * fs:
             self.mount = _biquad(sensor.mount_frequency, sensor.mount_damping_ratio, fs)[None]
             self.mount_zi = np.zeros((1, 2))
 
-    def __call__(self, x: np.ndarray, cross: np.ndarray) -> np.ndarray:
-        y = x + _parallel_modes(self.modes[:, 0], self.shares * np.cos(self.angles), self.shares * np.sin(self.angles),
-                                x, cross, self.zi[:, 0])
+    def __call__(self, x: np.ndarray, cross: np.ndarray, support: np.ndarray | None = None,
+                 support_cross: np.ndarray | None = None) -> np.ndarray:
+        """The sensor's acceleration from the node's along- and cross-axis accelerations and, for the
+        housing's modes, the second derivatives of the support force along and across (N/s^2)."""
+        y = x + _parallel_modes(self.modes, self.shares * np.cos(self.angles), self.shares * np.sin(self.angles),
+                                x, cross, self.zi)
+        if self.housing is not None and support is not None:
+            h = self.housing
+            y += _parallel_modes(h.sos, h.inverse_masses * np.cos(h.angles), h.inverse_masses * np.sin(h.angles),
+                                 support, support_cross, h.zi)
         if self.mount is not None:
             y, self.mount_zi = signal.sosfilt(self.mount, y, zi=self.mount_zi)
         return y
 
 
-@numba.njit(cache=True)
+class _Modes(NamedTuple):
+    freqs: np.ndarray  # Hz
+    zetas: np.ndarray
+    inverse_masses: np.ndarray  # 1/kg
+    angles: np.ndarray  # rad off the sensor axis
+    sos: np.ndarray  # (n, 6)
+    zi: np.ndarray  # (n, 2), carried between blocks
+
+
+def _draw_modes(rng: np.random.Generator, n: int, f_min: float, f_max: float, density_exponent: float,
+                damping_ratio: float, damping_spread: float, participation_spread: float, total: float):
+    """``n`` modes of a randomized structure: frequencies in ``[f_min, f_max]`` with ``N(< f) ~ f^a``
+    (``a = density_exponent``; 0: log-uniform), damping ratios log-normal about ``damping_ratio``
+    (clipped to [1e-3, 0.5]), participations log-normal, of median 1 or adding up to ``total``."""
+    hi = max(f_max, f_min)
+    if density_exponent == 0.0:
+        freqs = np.exp(rng.uniform(math.log(f_min), math.log(hi), n))
+    else:
+        a = density_exponent
+        freqs = (f_min**a + rng.uniform(0.0, 1.0, n) * (hi**a - f_min**a)) ** (1.0 / a)
+    zetas = np.clip(damping_ratio * np.exp(damping_spread * rng.standard_normal(n)), 1e-3, 0.5)
+    p = np.exp(participation_spread * rng.standard_normal(n))
+    return freqs, zetas, (total * p / p.sum() if n and total is not None else p)
+
+
+@numba.njit(cache=True, fastmath=True)
 def _parallel_modes(sos, gx, gc, x, cross, zi):
     """``sum_k sosfilt(sos[k], gx[k] x + gc[k] cross)`` in one pass (transposed direct form II, as
     :func:`scipy.signal.sosfilt`), the states ``zi`` (n_modes, 2) carried. The modes advance together,
-    sample by sample: their recursions are independent, so the core overlaps them."""
+    sample by sample: their recursions are independent, so the core overlaps them (fastmath lets the
+    sum over the modes vectorize: 3.4x faster for 40 modes, rounding only)."""
     b0, b1, b2, a1, a2 = sos[:, 0].copy(), sos[:, 1].copy(), sos[:, 2].copy(), sos[:, 4].copy(), sos[:, 5].copy()
     z0, z1 = zi[:, 0].copy(), zi[:, 1].copy()
     out = np.empty_like(x)
@@ -126,14 +174,15 @@ def _parallel_modes(sos, gx, gc, x, cross, zi):
     return out
 
 
-def _biquad(f: float, zeta: float, fs: float, relative: bool = False) -> np.ndarray:
-    """One biquad (sos row), bilinear, pre-warped at ``f``, of a base-excited oscillator: its absolute
-    motion ``(2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``, or with ``relative`` its motion relative to
-    the base ``s^2 / (s^2 + 2 zeta w s + w^2)``. In closed form: ``s = k (z - 1) / (z + 1)``, ``k = 2 fs``,
-    into ``(b0 s^2 + b1 s + b2) / (s^2 + a1 s + a2)`` (as :func:`scipy.signal.bilinear`, 100x faster)."""
+def _biquad(f: float, zeta: float, fs: float, kind: str = "absolute") -> np.ndarray:
+    """One biquad (sos row), bilinear, pre-warped at ``f``, of an oscillator of denominator
+    ``s^2 + 2 zeta w s + w^2``: a base-excited one's ``absolute`` motion (numerator ``2 zeta w s + w^2``)
+    or its motion ``relative`` to the base (``s^2``), or a force-driven one's ``compliance`` (``1``).
+    In closed form: ``s = k (z - 1) / (z + 1)``, ``k = 2 fs``, into
+    ``(b0 s^2 + b1 s + b2) / (s^2 + a1 s + a2)`` (as :func:`scipy.signal.bilinear`, 100x faster)."""
     w = 2 * fs * math.tan(math.pi * f / fs)
     k = 2 * fs
-    b0, b1, b2 = (1.0, 0.0, 0.0) if relative else (0.0, 2 * zeta * w, w * w)
+    b0, b1, b2 = {"absolute": (0.0, 2 * zeta * w, w * w), "relative": (1.0, 0.0, 0.0), "compliance": (0.0, 0.0, 1.0)}[kind]
     a1, a2 = 2 * zeta * w, w * w
     sos = np.array([b0 * k * k + b1 * k + b2, 2 * (b2 - b0 * k * k), b0 * k * k - b1 * k + b2,
                     k * k + a1 * k + a2, 2 * (a2 - k * k), k * k - a1 * k + a2])

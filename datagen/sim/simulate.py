@@ -58,7 +58,8 @@ class Settings:
     refine_depth: float = 0.5e-6  # m: depth change per step above which a defect is steep
     settle_s: float = 0.05  # simulated before t = 0 and discarded (start-up transient)
     antialias_attenuation_db: float = 90.0
-    passband: float = 0.4  # fraction of fs_out kept flat by the anti-alias filter
+    passband: float = 0.45  # fraction of fs_out kept flat by the anti-alias filter
+    stopband: float = 0.55  # fraction of fs_out from which it attenuates by antialias_attenuation_db
     record_forces: bool = False  # keep forces, sensor signals and the force model at the internal rate (diagnostics)
     fidelity: str = "lpm"  # "lpm" lumped-parameter model, "cms" finite-element casing and shafts (datagen.sim.cms)
     virtual_sensor: str = "recovery"  # cms: "recovery" (Approach A) or "impulse_response" (Approach B)
@@ -161,6 +162,9 @@ def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, set
     sensors = sensor_rows(machine, model) if structure is None else structure.sensors
     n_s = sensors.shape[0]  # and the cross-axis motion each sensor's path mixes in (none from a cms sensor)
     sensors = np.vstack([sensors, cross_rows(machine, model) if structure is None else np.zeros_like(sensors)])
+    housing = structure is None and any(s.path.housing.n_modes for s in machine.sensors.values())
+    if housing:  # the support forces' second derivatives that drive the housing's modes
+        sensors = np.vstack([sensors, support_rows(machine, model)])
     exc = excitation(machine, model, sense, scenario.load.load_nm, t0, rng_excitation)
     impulse = None if structure is None else structure.impulse
     # Approach B also needs the bearings' relative velocities, for their contact damping force
@@ -177,7 +181,7 @@ def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, set
 
     block_out = np.empty((_BLOCK, system.S.shape[0]))
     internal = np.empty((n_total, n_s)) if settings.record_forces else None
-    fir = antialias_filter(ovs, settings.passband, settings.antialias_attenuation_db)
+    fir = antialias_filter(ovs, settings.passband, settings.antialias_attenuation_db, settings.stopband)
     decimator = Decimator(fir, ovs, n_settle - 1, n_out, n_s) if impulse is None else None
     paths = [PathFilter(sensor, fs, rng_path) for sensor in machine.sensors.values()] if impulse is None else []
     record = np.zeros((n_total if settings.record_forces else 0, n_g))
@@ -214,7 +218,9 @@ def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, set
                 f"the nonlinear contact forces are too stiff for the step h = {h:.3g} s; raise "
                 f"Settings.steps_per_period or check the bearing/mesh stiffness and clearance")
         if impulse is None:
-            decimator.push(np.column_stack([path(out[:, i], out[:, n_s + i]) for i, path in enumerate(paths)]))
+            decimator.push(np.column_stack([path(out[:, i], out[:, n_s + i], *((out[:, 2 * n_s + i], out[:, 3 * n_s + i])
+                                                                              if housing else ()))
+                                            for i, path in enumerate(paths)]))
         else:  # Hertzian and viscous contact forces on the hub, in the unmirrored frame
             forces_out.push((rec[:done, hub] + contact_damping * out[:done, sensors.shape[0] + hub]) * mirror[hub])
         if internal is not None:
@@ -268,6 +274,24 @@ def cross_rows(machine: Machine, model) -> np.ndarray:
         if dof in model.dofs:
             rows[i, model.index(dof)] = 1.0
     return rows
+
+
+def support_rows(machine: Machine, model) -> np.ndarray:
+    """Per sensor on a bearing's node, the rows of ``F''`` along and across its axis (two blocks of
+    rows, N/s^2 per unit of acceleration): the second derivative of the force the bearing's pedestal
+    spring passes into its support, ``k_p (a_pedestal - a_support)`` (the casing mode in that direction,
+    or the ground). The pedestal damper's share, ``c_p / k_p`` of the rate (a few % at 5 kHz), is left out."""
+    rows = np.zeros((2, len(machine.sensors), len(model.dofs)))
+    for i, s in enumerate(machine.sensors.values()):
+        bearing = s.node.partition(".")[0]
+        if bearing not in machine.bearings:
+            continue
+        k = machine.bearings[bearing].pedestal.stiffness
+        for j, d in enumerate((s.direction, "x" if s.direction == "y" else "y")):
+            rows[j, i, model.index(f"{bearing}.pedestal.{d}")] = k
+            if f"casing.{d}" in model.dofs:
+                rows[j, i, model.index(f"casing.{d}")] = -k
+    return rows.reshape(-1, len(model.dofs))
 
 
 def _seed_value(seed) -> int | list[int]:
@@ -364,9 +388,9 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
             d_rate[k] = ratios[b.shaft] if kind == 1 else 0.0
     offset = DefectLatitude(len(defects), wandering, OnClock(OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry),
                                                             PROCESS_CLOCK, t0) if wander_std else None)
-    # a ball's spin slips too: its strikes, half a spin turn apart, jitter by the bearing's slip, cumulatively
+    # a ball's spin slips too: its strikes, half a spin turn apart, jitter by spin_slip, cumulatively
     kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
-    spin = OnClock(RandomWalk([cage_wander_step(machine.bearings[f.bearing].slip, 2, r * speed, h) if k == 2 else 0.0
+    spin = OnClock(RandomWalk([cage_wander_step(f.spin_slip, 2, r * speed, h) if k == 2 else 0.0
                                for f, k, r in zip(defects, kinds, d_rate)],
                               rng_slip.spawn(1)[0]), PROCESS_CLOCK, t0)  # its own stream: the cage's stays as it is
     faulty_b = [names.index(f.bearing) for f in defects]

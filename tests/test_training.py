@@ -89,7 +89,8 @@ def test_checkpoint_reloads(trained, tiny):
     assert isinstance(model, WDCNN) and not model.training
     assert ckpt["label_names"] == m["label_names"] and ckpt["fs_hz"] == 48000 and ckpt["best_epoch"] == m["best_epoch"]
     assert ckpt["preprocessing"] == {"window": 2048, "hop": 2048, "columns": ["accel"], "normalize": "per_window",
-                                          "order_domain": None, "features": None}
+                                          "order_domain": None, "features": None, "input": "raw", "band": None,
+                                          "nperseg": 128}
     items = WindowDataset(tiny, "test", window=2048)
     pred = ev.predict(model, items, "cpu").argmax(axis=1)
     names = np.array(m["label_names"], dtype=object)

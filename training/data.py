@@ -11,6 +11,9 @@
 
 Both return ``(x, label)`` with ``x`` a float32 tensor ``[channels, window]`` (one channel per column of
 ``columns``: ``accel``, ``accel_<sensor>``, ``tacho``), optionally standardised per window and channel.
+``input`` other than ``raw`` replaces each window by a representation of it (:mod:`training.inputs`:
+``envelope`` and ``order`` spectra ``[channels, window/2]``, ``logspec`` ``[channels, freqs, frames]``),
+standardised over each channel's values; :class:`WindowDataset` computes them once, when it is built.
 ``order_domain=N`` resamples each recording to N samples per revolution of the tacho shaft (computed order
 tracking from the tacho pulses) before windowing: windows are then ``window`` angle samples long, which
 removes the speed from the window length. ``fs=F`` instead resamples every recording whose ``fs_hz``
@@ -30,6 +33,8 @@ import torch
 from torch.utils.data import Dataset, IterableDataset, get_worker_info
 
 from datagen.dataset import storage
+
+from .inputs import INPUTS, model_input
 
 NORMALIZE = (None, "none", "per_window")
 
@@ -93,7 +98,8 @@ class _Signals:
     """The columns of some rows as flat float32 arrays sharing one offsets array, plus labels and ids."""
 
     def __init__(self, table, columns, order_domain, name: str, fs=None):
-        self.labels = table["label"].to_numpy().astype(np.int64)
+        self.labels = (table["label"].to_numpy().astype(np.int64) if "label" in table.column_names
+                       else np.full(len(table), -1, np.int64))
         self.sample_ids = table["sample_id"].to_pylist()
         flats = [storage.flat_signal(table[c]) for c in columns]
         offsets = flats[0][1]
@@ -103,7 +109,8 @@ class _Signals:
                 raise ValueError(f"{name}: sample {self.sample_ids[r]}: {c} and {columns[0]} differ in length")
         self.values = [v for v, _ in flats]
         self.offsets = offsets
-        rates = table["fs_hz"].to_numpy() if fs else None
+        rates = table["fs_hz"].to_numpy()
+        self.rates = np.full(len(rates), float(order_domain or fs)) if order_domain or fs else rates.astype(float)
         if order_domain or (fs and (rates != fs).any()):
             tv, toff = storage.flat_signal(table["tacho"]) if order_domain else (None, None)
             per = []
@@ -120,13 +127,31 @@ class _Signals:
             self.values = [np.concatenate([p[c] for p in per]) if per else np.zeros(0, np.float32)
                            for c in range(len(columns))]
 
-    def window(self, start: int, length: int, normalize) -> np.ndarray:
-        x = np.stack([v[start:start + length] for v in self.values])
+    def window(self, start: int, length: int, normalize, rec: int, representation: dict) -> np.ndarray:
+        """The window at ``start`` of recording ``rec`` as the model reads it (``representation``: the
+        ``input``, ``band`` and ``nperseg`` of :func:`training.inputs.model_input`)."""
+        x = model_input(np.stack([v[start:start + length] for v in self.values]), rate=self.rates[rec],
+                        **representation)
         if normalize == "per_window":
-            x = x - x.mean(axis=1, keepdims=True)
-            std = x.std(axis=1, keepdims=True)
+            axes = tuple(range(1, x.ndim))
+            x = x - x.mean(axis=axes, keepdims=True)
+            std = x.std(axis=axes, keepdims=True)
             x = x / np.where(std > 0, std, 1.0)
         return x.astype(np.float32, copy=False)
+
+
+def _representation(input, band, nperseg, order_domain) -> dict:
+    if input not in INPUTS:
+        raise ValueError(f"input: one of {', '.join(INPUTS)}, not {input!r}")
+    if input == "order" and not order_domain:
+        raise ValueError("input order: needs order_domain (samples per revolution of the tacho shaft)")
+    if band is not None:
+        if input != "envelope":
+            raise ValueError(f"band: only for input envelope, not {input}")
+        band = (float(band[0]), float(band[1]))
+        if not 0 < band[0] < band[1]:
+            raise ValueError(f"band: need 0 < lo < hi, not {band[0]:g} {band[1]:g}")
+    return {"kind": input, "band": band, "nperseg": int(nperseg)}
 
 
 def _check(window, hop, columns, normalize, order_domain, fs):
@@ -145,13 +170,17 @@ def _check(window, hop, columns, normalize, order_domain, fs):
     return window, hop, list(columns)
 
 
-def _needed(columns, order_domain, fs):
-    return list(dict.fromkeys([*columns, "label", "sample_id", *(["tacho"] if order_domain else []),
-                               *(["fs_hz"] if fs else [])]))
+def _needed(columns, order_domain, labelled=True):
+    return list(dict.fromkeys([*columns, *(["label"] if labelled else []), "sample_id", "fs_hz",
+                               *(["tacho"] if order_domain else [])]))
 
 
-def _scalar_columns(ds: storage.Dataset) -> list[str]:
-    return [f.name for f in ds.schema if not storage.is_signal(f.type) and f.name != "params"]
+LABEL_COLUMNS = ("label", "label_name")
+
+
+def _scalar_columns(ds: storage.Dataset, labelled: bool = True) -> list[str]:
+    return [f.name for f in ds.schema if not storage.is_signal(f.type) and f.name != "params"
+            and (labelled or f.name not in LABEL_COLUMNS)]
 
 
 class WindowDataset(Dataset):
@@ -160,30 +189,39 @@ class WindowDataset(Dataset):
     ``path`` a dataset folder or URL (or an open :class:`~datagen.dataset.storage.Dataset`); ``columns``
     the signal columns stacked as channels. Attributes: ``recording_index`` (window -> recording of the
     split), ``labels`` (per window), ``sample_ids`` (per recording), ``recordings`` (a pandas DataFrame of
-    the split's scalar columns, one row per recording, same order), ``label_names``.
+    the split's scalar columns, one row per recording, same order), ``label_names``. ``labelled=False``
+    reads neither ``label`` nor ``label_name`` (unlabelled target data for domain adaptation): every
+    label is -1.
     """
 
     def __init__(self, path, split: str, window: int = 2048, hop: int | None = None, columns=("accel",),
-                 normalize: str | None = "per_window", order_domain: int | None = None, fs: float | None = None):
+                 normalize: str | None = "per_window", order_domain: int | None = None, fs: float | None = None,
+                 input: str = "raw", band=None, nperseg: int = 128, labelled: bool = True):
         self.window, self.hop, self.columns = _check(window, hop, columns, normalize, order_domain, fs)
         self.normalize, self.order_domain, self.fs, self.split = normalize, order_domain, fs, split
+        self.representation = _representation(input, band, nperseg, order_domain)
         ds = _open(path)
-        self.label_names = ds.label_names
-        scalars = _scalar_columns(ds)
-        table = ds.to_table(split, columns=list(dict.fromkeys(scalars + _needed(self.columns, order_domain, fs))))
+        self.label_names = ds.label_names if labelled else None
+        scalars = _scalar_columns(ds, labelled)
+        table = ds.to_table(split, columns=list(dict.fromkeys(scalars + _needed(self.columns, order_domain, labelled))))
         self._signals = _Signals(table, self.columns, order_domain, f"{ds.url} [{split}]", fs)
         self.recordings = table.select(scalars).to_pandas()
         self.sample_ids = self._signals.sample_ids
         self.recording_index, self._starts = window_starts(self._signals.offsets, self.window, self.hop)
         self.labels = self._signals.labels[self.recording_index]
+        self._inputs = None if input == "raw" else [self._window(i) for i in range(len(self))]
 
     def __len__(self) -> int:
         return len(self._starts)
 
+    def _window(self, i: int) -> np.ndarray:
+        return self._signals.window(int(self._starts[i]), self.window, self.normalize, int(self.recording_index[i]),
+                                    self.representation)
+
     def __getitem__(self, i: int):
         if not -len(self) <= i < len(self):
             raise IndexError(f"window {i} of {len(self)}")
-        x = self._signals.window(int(self._starts[i]), self.window, self.normalize)
+        x = self._window(i) if self._inputs is None else self._inputs[i]
         return torch.from_numpy(x), int(self.labels[i])
 
     @property
@@ -216,9 +254,11 @@ class StreamingDataset(IterableDataset):
     def __init__(self, path, split: str, window: int = 2048, hop: int | None = None, columns=("accel",),
                  normalize: str | None = "per_window", order_domain: int | None = None, shuffle: bool = False,
                  seed: int = 0, rank: int | None = None, world_size: int | None = None,
-                 return_sample_id: bool = False, fs: float | None = None):
+                 return_sample_id: bool = False, fs: float | None = None, input: str = "raw", band=None,
+                 nperseg: int = 128):
         super().__init__()
         self.window, self.hop, self.columns = _check(window, hop, columns, normalize, order_domain, fs)
+        self.representation = _representation(input, band, nperseg, order_domain)
         self.normalize, self.order_domain, self.fs, self.split = normalize, order_domain, fs, split
         self.shuffle, self.seed, self.epoch, self.return_sample_id = shuffle, int(seed), 0, return_sample_id
         self.rank, self.world_size = _distributed(rank, world_size)
@@ -243,7 +283,7 @@ class StreamingDataset(IterableDataset):
     def __iter__(self):
         info = get_worker_info()
         mine = self.units_for(self.rank, info.id if info else 0, info.num_workers if info else 1)
-        need = _needed(self.columns, self.order_domain, self.fs)
+        need = _needed(self.columns, self.order_domain)
         for u in mine:
             unit = self.units[u]
             table = self._ds.read_row_group(unit, columns=need)
@@ -253,7 +293,8 @@ class StreamingDataset(IterableDataset):
             if self.shuffle:
                 order = np.random.default_rng([self.seed, self.epoch, u]).permutation(order)
             for j in order:
-                x = torch.from_numpy(sig.window(int(starts[j]), self.window, self.normalize))
+                x = torch.from_numpy(sig.window(int(starts[j]), self.window, self.normalize, int(rec[j]),
+                                                self.representation))
                 label = int(sig.labels[rec[j]])
                 yield (x, label, sig.sample_ids[rec[j]]) if self.return_sample_id else (x, label)
 

@@ -4,14 +4,19 @@ converted by ``datagen import``)::
     python -m training.evaluate --checkpoint runs/wdcnn/model.pt --data datasets/real --out runs/wdcnn/real
 
 The windows are cut exactly as in training (the checkpoint's window, hop, channels, normalisation, order
-domain); recordings at another sample rate are resampled to the model's; labels are matched by name. A
+domain, input representation) and read by the checkpoint's weights, with the target's batch-norm
+statistics when it was adapted with AdaBN; recordings at another sample rate are resampled to the
+model's; labels are matched by name. A
 true label the model does not know is counted under ``unknown_labels`` with what the model predicted
 for it (and drawn as an extra row of the confusion matrix), never dropped silently; a recording too short
 for one window is listed under ``recordings_without_windows``.
 
-Writes ``metrics.json`` (window-level accuracy, macro-F1, per-class recall, confusion matrix, label
-names; the same per recording, from the mean class probabilities of its windows, under ``recording``),
-``confusion.png`` and ``predictions.csv`` (one line per recording). Exit codes: 0 done, 2 bad input.
+Writes ``metrics.json`` (window-level accuracy, balanced accuracy, macro-F1, per-class recall, confusion
+matrix, label names; the same per recording, from the mean class probabilities of its windows, under
+``recording``), ``confusion.png`` and ``predictions.csv`` (one line per recording). A regressor
+(``--task regression``) is scored by MAE, RMSE and Spearman rank correlation instead, over all sized
+recordings and over the faulty ones (:mod:`training.regression`), drawn in ``regression.png``.
+Exit codes: 0 done, 2 bad input.
 """
 from __future__ import annotations
 
@@ -28,7 +33,8 @@ from datagen.dataset import storage
 
 from . import parser
 from .data import FeatureDataset, WindowDataset
-from .metrics import classification_metrics, plot_confusion
+from . import regression
+from .metrics import classification_metrics, plot_confusion, plot_regression
 from .models import SIGNAL_MODELS, load_classifier
 
 
@@ -39,15 +45,35 @@ def device_for(name: str | None) -> torch.device:
     return torch.device(name)
 
 
-def dataset_for(model: str, preprocessing: dict, fs_hz: float, data, split: str, hop: int | None = None):
+def dataset_for(model: str, preprocessing: dict, fs_hz: float, data, split: str, hop: int | None = None,
+                labelled: bool = True):
     """The items a model of kind ``model`` reads from ``split`` of ``data``: windows cut as
-    ``preprocessing`` says (``hop`` overrides its hop) at ``fs_hz``, or per-recording feature vectors."""
+    ``preprocessing`` says (``hop`` overrides its hop) at ``fs_hz``, or per-recording feature vectors.
+    A checkpoint without ``input`` (written before the input representations) read raw windows."""
     if model not in SIGNAL_MODELS:
         return FeatureDataset(data, split, preprocessing["features"])
     order = preprocessing["order_domain"]
     return WindowDataset(data, split, window=preprocessing["window"], hop=hop or preprocessing["hop"],
                          columns=preprocessing["columns"], normalize=preprocessing["normalize"],
-                         order_domain=order, fs=None if order else fs_hz)
+                         order_domain=order, fs=None if order else fs_hz, input=preprocessing.get("input", "raw"),
+                         band=preprocessing.get("band"), nperseg=preprocessing.get("nperseg", 128), labelled=labelled)
+
+
+def outputs(ckpt: dict, raw: np.ndarray) -> np.ndarray:
+    """A model's outputs as scored: logits of a classifier, a regressor's single output in the target's
+    unit (the network learns ``(y - mean) / scale``, stored under ``regression``)."""
+    if ckpt.get("task", "classification") != "regression":
+        return raw
+    t = ckpt["regression"]
+    return raw[:, 0] * t["scale"] + t["mean"] if len(raw) else np.zeros(0)
+
+
+def score_task(ckpt: dict, parts: list[tuple[object, np.ndarray]]) -> tuple[dict, list[dict]]:
+    """:func:`score` for a classifier, :func:`training.regression.score` for a regressor (``parts`` hold
+    :func:`outputs`)."""
+    if ckpt.get("task", "classification") == "regression":
+        return regression.score(parts, ckpt["regression"]["column"])
+    return score(parts, ckpt["label_names"])
 
 
 @torch.no_grad()
@@ -104,39 +130,66 @@ def evaluate(checkpoint, data, out=None, split: str | None = None, batch_size: i
     parts = []
     for s in splits:
         items = dataset_for(ckpt["model"], ckpt["preprocessing"], ckpt["fs_hz"], ds, s)
-        parts.append((items, predict(model, items, dev, batch_size, progress, desc=f"evaluate {s}")))
-    metrics, rows = score(parts, ckpt["label_names"])
+        parts.append((items, outputs(ckpt, predict(model, items, dev, batch_size, progress, desc=f"evaluate {s}"))))
+    metrics, rows = score_task(ckpt, parts)
     rates = sorted({r for items, _ in parts for r in items.recordings["fs_hz"]})
     metrics = {"checkpoint": str(checkpoint), "data": str(data), "splits": splits, "model": ckpt["model"],
                "data_fs_hz": rates, "model_fs_hz": ckpt["fs_hz"],
                "resampled": ckpt["model"] in SIGNAL_MODELS and not ckpt["preprocessing"]["order_domain"]
-               and rates != [ckpt["fs_hz"]], **metrics}
+               and rates != [ckpt["fs_hz"]], "input": ckpt["preprocessing"].get("input", "raw"),
+               "adaptation": ckpt.get("adaptation"), **metrics}
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-        plot_confusion(metrics, out / "confusion.png", f"{ckpt['model']} on {Path(str(data)).name} [{', '.join(splits)}]")
+        write_figure(metrics, rows, out, f"{ckpt['model']} on {Path(str(data)).name} [{', '.join(splits)}]")
         write_predictions(rows, out / "predictions.csv")
     return metrics
+
+
+def write_figure(metrics: dict, rows: list[dict], out: Path, title: str) -> None:
+    """``confusion.png`` of a classifier's metrics, ``regression.png`` of a regressor's."""
+    if "target_column" in metrics:
+        plot_regression(rows, out / "regression.png", f"{title}\n{regression_line(metrics['recording'])}")
+    else:
+        plot_confusion(metrics, out / "confusion.png", title)
+
+
+PREDICTION_COLUMNS = ("sample_id", "split", "true", "predicted", "probability", "windows")
 
 
 def write_predictions(rows: list[dict], path) -> None:
     import csv
 
     with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["sample_id", "split", "true", "predicted", "probability", "windows"])
+        w = csv.DictWriter(f, fieldnames=[k for k in PREDICTION_COLUMNS if not rows or k in rows[0]])
         w.writeheader()
         w.writerows(rows)
 
 
+def regression_line(m: dict) -> str:
+    def num(v):
+        return "n/a" if v is None else f"{v:.4f}"
+
+    return f"MAE {num(m['mae'])}, Spearman {num(m['spearman'])}; faulty only: MAE {num(m['faulty']['mae'])}, " \
+           f"Spearman {num(m['faulty']['spearman'])}"
+
+
 def summary(metrics: dict) -> str:
-    """A few lines for the terminal: accuracy and macro-F1 per window and per recording, unknown labels."""
+    """A few lines for the terminal: accuracy, balanced accuracy and macro-F1 (a regressor: MAE and rank
+    correlation) per window and per recording, unknown labels."""
     def fmt(m):
-        return "n/a" if m["accuracy"] is None else f"accuracy {m['accuracy']:.4f}, macro-F1 {m['macro_f1']:.4f}"
+        if "mae" in m:
+            return regression_line(m)
+        return "n/a" if m["accuracy"] is None else (f"accuracy {m['accuracy']:.4f}, balanced accuracy "
+                                                    f"{m['balanced_accuracy']:.4f}, macro-F1 {m['macro_f1']:.4f}")
 
     lines = [f"windows ({metrics['n']}): {fmt(metrics)}",
              f"recordings ({metrics['recording']['n']}): {fmt(metrics['recording'])}"]
-    for name, u in metrics["unknown_labels"].items():
+    if metrics.get("unsized_recordings"):
+        lines.append(f"{len(metrics['unsized_recordings'])} recording(s) of unknown {metrics['target_column']} "
+                     "(not scored): " + ", ".join(metrics["unsized_recordings"][:5]))
+    for name, u in metrics.get("unknown_labels", {}).items():
         lines.append(f"label {name!r} is unknown to the model: {u['count']} window(s), predicted as {u['predicted']}")
     if metrics["recordings_without_windows"]:
         lines.append(f"{len(metrics['recordings_without_windows'])} recording(s) shorter than one window: "

@@ -1,5 +1,6 @@
-"""Fault classifiers: WDCNN and a 1-D ResNet on raw windows, a logistic regression and an MLP on the
-stored condition indicators; the checkpoint format that train writes and evaluate reads.
+"""Fault classifiers (and regressors): WDCNN and a 1-D ResNet on windows or spectra, a small 2-D CNN on
+log-spectrograms, a logistic regression and an MLP on the stored condition indicators; the checkpoint
+format that train writes and evaluate reads.
 
 - :class:`WDCNN` (Zhang et al., Sensors 17:425, 2017): a wide first convolution (64 taps, stride 16)
   that acts as a learned band filter, then four small 3-tap convolutions, each with batch norm, ReLU
@@ -8,12 +9,16 @@ stored condition indicators; the checkpoint format that train writes and evaluat
   two basic blocks of 3-tap convolutions, widths ``w, 2w, 4w, 8w``, global average pool), as in the
   Zhao et al. (2020) benchmark; ``base_width`` 64 is the original width, the default 16 costs about a
   sixteenth of its compute (throughput: ``benchmarks/bench_training.py``, ``docs/training.md``).
+- :class:`SpecCNN`: four blocks of a 3x3 convolution, batch norm, ReLU and 2x2 max pooling (widths 16,
+  32, 64, 64) and a global average pool, on ``(freqs, frames)`` log-spectrograms (``--input logspec``).
 - :class:`IndicatorMLP`: per-recording features (numeric indicator columns) standardised with the
   training split's mean and standard deviation (stored as buffers, so the checkpoint carries them),
   then dense ReLU layers; ``hidden=()`` is a multinomial logistic regression.
 
-Signal models take ``(batch, in_channels, input_length)`` and return logits; feature models take
-``(batch, n_features)``.
+Signal models take ``(batch, in_channels, input_length)`` (``speccnn``: ``(batch, in_channels, *input_shape)``)
+and return logits (``n_classes`` outputs: 1 for a regressor); feature models take ``(batch, n_features)``.
+Every model splits as ``forward(x) = head(embed(x))``: ``embed`` gives the penultimate features that
+domain adaptation aligns (:mod:`training.adapt`), ``head`` is the last linear layer.
 """
 from __future__ import annotations
 
@@ -45,8 +50,15 @@ class WDCNN(nn.Module):
                 raise ValueError(f"WDCNN: windows of {input_length} samples are too short (2048 is the design)") from None
         self.classifier = nn.Sequential(nn.Linear(n, 100), nn.BatchNorm1d(100), nn.ReLU(), nn.Linear(100, n_classes))
 
+    @property
+    def head(self) -> nn.Module:
+        return self.classifier[-1]
+
+    def embed(self, x: torch.Tensor) -> torch.Tensor:
+        return self.classifier[:-1](self.features(x))
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.classifier(self.features(x))
+        return self.head(self.embed(x))
 
 
 class _BasicBlock(nn.Module):
@@ -82,8 +94,35 @@ class ResNet1D(nn.Module):
         self.features = nn.Sequential(*layers, nn.AdaptiveAvgPool1d(1), nn.Flatten())
         self.fc = nn.Linear(cin, n_classes)
 
+    @property
+    def head(self) -> nn.Module:
+        return self.fc
+
+    def embed(self, x):
+        return self.features(x)
+
     def forward(self, x):
         return self.fc(self.features(x))
+
+
+class SpecCNN(nn.Module):
+    MIN_SIZE = 16  # four 2x2 poolings
+
+    def __init__(self, in_channels: int, n_classes: int, input_shape=(65, 31), widths=(16, 32, 64, 64)):
+        super().__init__()
+        if min(input_shape) < self.MIN_SIZE:
+            raise ValueError(f"SpecCNN: spectrograms of {tuple(input_shape)} are too small (at least "
+                             f"{self.MIN_SIZE} frequencies and frames)")
+        layers, cin = [], in_channels
+        for w in widths:
+            layers += [nn.Conv2d(cin, w, 3, 1, 1), nn.BatchNorm2d(w), nn.ReLU(), nn.MaxPool2d(2)]
+            cin = w
+        self.features = nn.Sequential(*layers, nn.AdaptiveAvgPool2d(1), nn.Flatten())
+        self.fc = nn.Linear(cin, n_classes)
+
+    head = ResNet1D.head
+    embed = ResNet1D.embed
+    forward = ResNet1D.forward
 
 
 class IndicatorMLP(nn.Module):
@@ -96,6 +135,13 @@ class IndicatorMLP(nn.Module):
             layers += [nn.Linear(n, h), nn.ReLU()]
             n = h
         self.net = nn.Sequential(*layers, nn.Linear(n, n_classes))
+
+    @property
+    def head(self) -> nn.Module:
+        return self.net[-1]
+
+    def embed(self, x):
+        return self.net[:-1]((x - self.mean) / self.scale)
 
     def fit_scaling(self, x: torch.Tensor) -> None:
         """Standardise by the mean and standard deviation of ``x`` (the training features only)."""
@@ -110,10 +156,13 @@ class IndicatorMLP(nn.Module):
 MODELS = {
     "wdcnn": WDCNN,
     "resnet1d": ResNet1D,
+    "speccnn": SpecCNN,
     "logreg": functools.partial(IndicatorMLP, hidden=()),
     "mlp": functools.partial(IndicatorMLP, hidden=(64,)),
 }
-SIGNAL_MODELS = ("wdcnn", "resnet1d")  # (in_channels, n_classes, input_length); the others (n_features, n_classes)
+SIGNAL_MODELS = ("wdcnn", "resnet1d", "speccnn")  # (in_channels, n_classes, input_length | input_shape)
+SPECTROGRAM_MODELS = ("speccnn",)  # read 2-D inputs (--input logspec); the other signal models 1-D ones
+# the feature models: (n_features, n_classes)
 
 
 def create_model(name: str, **args) -> nn.Module:

@@ -2,10 +2,20 @@
 
     python -m training.train --data datasets/quickstart --model wdcnn --epochs 30 --out runs/quickstart-wdcnn
     python -m training.train --out runs/quickstart-wdcnn --resume --epochs 40   # continue (or extend) a run
+    python -m training.train --data datasets/sim --input envelope --target datasets/real --adapt adabn --out runs/s2r
+    python -m training.train --data datasets/sim --task regression --target-column fault_size_mm --out runs/size
 
-Models (:mod:`training.models`): ``wdcnn`` and ``resnet1d`` read windows of the raw signals (default 2048
+Models (:mod:`training.models`): ``wdcnn`` and ``resnet1d`` read windows of the signals (default 2048
 samples of ``accel``, standardised per window; ``--order-domain N`` resamples to N samples per shaft
-revolution first), ``logreg`` and ``mlp`` the numeric indicator columns of each recording.
+revolution first) or, with ``--input envelope|order``, their squared-envelope or order spectra;
+``speccnn`` reads log-spectrograms (``--input logspec``, its default model); ``logreg`` and ``mlp`` the
+numeric indicator columns of each recording (:mod:`training.inputs`).
+
+Domain adaptation (:mod:`training.adapt`): ``--target DATA --adapt adabn|coral`` adapts the model to the
+windows of every split of DATA, whose labels are never read (the model is still selected on the
+source validation split). ``--task regression --target-column COLUMN`` trains a regressor (MSE on the
+standardised target, selected by validation MAE; :mod:`training.regression` for healthy and unsized
+recordings).
 
 Honest by construction: the dataset's splits are by recording (a recording in two splits is refused:
 :class:`LeakageError`); the model is selected (best validation macro-F1, ties by validation loss) and
@@ -16,8 +26,9 @@ present (``--device``), not bit-exact.
 
 Writes to ``--out``: ``model.pt`` (best weights, label names, sample rate, preprocessing: what
 ``training.evaluate`` needs), ``last.pt`` (the state ``--resume`` continues from), ``metrics.json``
-(test metrics, or validation ones without a test split: accuracy, macro-F1, per-class recall,
-confusion matrix, label names; per recording too; history, config), ``confusion.png``, ``curves.png``.
+(test metrics, or validation ones without a test split: accuracy, balanced accuracy, macro-F1, per-class
+recall, confusion matrix, label names, or a regressor's MAE and rank correlation; per recording too;
+history, config), ``confusion.png`` (a regressor: ``regression.png``), ``curves.png``.
 Exit codes: 0 done, 2 bad input (arguments, dataset, leaking splits).
 """
 from __future__ import annotations
@@ -35,18 +46,24 @@ from tqdm import tqdm
 
 from datagen.dataset import storage
 
-from . import parser
+from . import parser, regression
+from .adapt import ADAPT, adabn, coral_loss
 from .data import feature_columns
-from .evaluate import dataset_for, device_for, predict, score, summary
-from .metrics import classification_metrics, plot_confusion, plot_curves
-from .models import CHECKPOINT_FORMAT, MODELS, SIGNAL_MODELS, create_model, load_checkpoint, save_checkpoint
+from .evaluate import dataset_for, device_for, outputs, predict, score_task, summary, write_figure
+from .inputs import INPUTS, input_shape
+from .metrics import classification_metrics, plot_curves
+from .models import (CHECKPOINT_FORMAT, MODELS, SIGNAL_MODELS, SPECTROGRAM_MODELS, create_model, load_checkpoint,
+                     save_checkpoint)
 
 DEFAULTS = {
-    "data": None, "model": "wdcnn", "epochs": 30, "batch_size": 64, "lr": 1e-3, "weight_decay": 1e-4,
+    "data": None, "model": None, "epochs": 30, "batch_size": 64, "lr": 1e-3, "weight_decay": 1e-4,
     "window": 2048, "hop": None, "columns": ["accel"], "normalize": "per_window", "order_domain": None,
     "fs": None, "features": None, "patience": 10, "seed": 0, "train_split": "train", "val_split": "validation",
-    "test_split": "test", "device": "auto", "workers": 0, "checksums": True,
+    "test_split": "test", "device": "auto", "workers": 0, "checksums": True, "input": "raw", "band": None,
+    "nperseg": 128, "target": None, "adapt": None, "adapt_weight": 1.0, "task": "classification",
+    "target_column": None,
 }
+TASKS = ("classification", "regression")
 RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers", "checksums")
 RESUME_STATE = ("config", "history", "best_epoch", "best_score", "best_state", "model", "optimizer")  # last.pt
 
@@ -90,13 +107,18 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         if not options.get("data"):
             raise ValueError("train: --data is required")
         cfg = DEFAULTS | options
+        if cfg["input"] not in INPUTS:
+            raise ValueError(f"input: one of {', '.join(INPUTS)}, not {cfg['input']!r}")
+        cfg["model"] = cfg["model"] or ("speccnn" if cfg["input"] == "logspec" else "wdcnn")
         if cfg["model"] not in MODELS:
             raise ValueError(f"unknown model {cfg['model']!r} (models: {', '.join(MODELS)})")
         small = [k for k in ("epochs", "patience", "batch_size", "window") if cfg[k] < 1]
         if small:
             raise ValueError(f"train: {', '.join(small)} must be at least 1")
+        _check_options(cfg)
         cfg["hop"] = cfg["hop"] or max(1, cfg["window"] // 2)
         cfg["columns"] = list(cfg["columns"])
+        cfg["band"] = None if cfg["band"] is None else [float(b) for b in cfg["band"]]
         return cfg, None
     if not last.exists():
         raise FileNotFoundError(f"{last}: no run to resume")
@@ -107,6 +129,38 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         raise ValueError(f"--resume: {', '.join(changed)} differ from the run in {out} (only "
                          f"{', '.join(RESUME_MAY_CHANGE)} may change)")
     return cfg | {k: v for k, v in options.items() if k in RESUME_MAY_CHANGE}, state
+
+
+def _check_options(cfg: dict) -> None:
+    """Refuse combinations of the input, model, adaptation and task options that cannot work, naming the
+    option."""
+    model, kind = cfg["model"], cfg["input"]
+    if model not in SIGNAL_MODELS and kind != "raw":
+        raise ValueError(f"input: the {model} baseline reads indicator columns, not --input {kind}")
+    if model in SIGNAL_MODELS and (model in SPECTROGRAM_MODELS) != (kind == "logspec"):
+        raise ValueError(f"input: {model} reads {'log-spectrograms (--input logspec)' if model in SPECTROGRAM_MODELS else '1-D inputs'}"
+                         f", not --input {kind}" + (" (use --model speccnn)" if kind == "logspec" else ""))
+    if kind == "order" and not cfg["order_domain"]:
+        raise ValueError("input: order needs --order-domain N (samples per revolution of the tacho shaft)")
+    if cfg["band"] is not None and (kind != "envelope" or len(cfg["band"]) != 2 or not 0 < cfg["band"][0] < cfg["band"][1]):
+        raise ValueError(f"band: two edges 0 < LO < HI, with --input envelope only (got {cfg['band']}, input {kind})")
+    if kind == "logspec" and (cfg["nperseg"] < 2 or cfg["nperseg"] % 2 or cfg["nperseg"] > cfg["window"]):
+        raise ValueError(f"nperseg: even, at least 2 and at most the window ({cfg['window']}), not {cfg['nperseg']}")
+    if (cfg["adapt"] is None) != (cfg["target"] is None):
+        raise ValueError("adapt: --target DATA and --adapt METHOD go together (unlabelled target data and how "
+                         "to adapt to it)")
+    if cfg["adapt"] is not None:
+        if cfg["adapt"] not in ADAPT:
+            raise ValueError(f"adapt: one of {', '.join(ADAPT)}, not {cfg['adapt']!r}")
+        if model not in SIGNAL_MODELS:
+            raise ValueError(f"adapt: the {model} baseline has no batch norm or features to adapt; use a signal model")
+        if cfg["adapt_weight"] < 0:
+            raise ValueError(f"adapt_weight: at least 0, not {cfg['adapt_weight']}")
+    if cfg["task"] not in TASKS:
+        raise ValueError(f"task: one of {', '.join(TASKS)}, not {cfg['task']!r}")
+    if (cfg["task"] == "regression") != (cfg["target_column"] is not None):
+        raise ValueError("target_column: --task regression needs --target-column COLUMN (e.g. fault_size_mm), "
+                         "and only a regression has one")
 
 
 def _model_rate(ds: storage.Dataset, cfg: dict) -> float | None:
@@ -131,9 +185,15 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
             raise ValueError(f"{ds.url}: no {role.split('_')[0]} split {cfg[role]!r} (splits: {', '.join(ds.splits)}); "
                              "model selection needs a validation split and never uses the test split")
     name, signal = cfg["model"], cfg["model"] in SIGNAL_MODELS
+    regressor = cfg["task"] == "regression"
     fs = _model_rate(ds, cfg)
+    rate = cfg["order_domain"] or fs
+    if cfg["band"] is not None and rate and cfg["band"][1] >= rate / 2:
+        raise ValueError(f"band: {cfg['band'][1]:g} is not below half the model's rate ({rate / 2:g}"
+                         f"{' orders' if cfg['order_domain'] else ' Hz'})")
     pre = {"window": cfg["window"], "hop": cfg["window"], "columns": cfg["columns"], "normalize": cfg["normalize"],
-           "order_domain": cfg["order_domain"], "features": None}
+           "order_domain": cfg["order_domain"], "features": None, "input": cfg["input"], "band": cfg["band"],
+           "nperseg": cfg["nperseg"]}
     if not signal:
         pre["features"] = feature_columns(ds.schema, cfg["features"])
         if not pre["features"]:
@@ -145,8 +205,23 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     if not len(train_items) or not len(val_items):
         raise ValueError(f"{ds.url}: no training or validation items (recordings shorter than a window of {cfg['window']}?)")
     labels = ds.label_names
-    args = ({"in_channels": len(cfg["columns"]), "n_classes": len(labels), "input_length": cfg["window"]} if signal
-            else {"n_features": len(pre["features"]), "n_classes": len(labels)})
+    outputs_n = 1 if regressor else len(labels)
+    shape = input_shape(cfg["input"], cfg["window"], cfg["nperseg"])
+    args = ({"in_channels": len(cfg["columns"]), "n_classes": outputs_n,
+             **({"input_shape": list(shape)} if name in SPECTROGRAM_MODELS else {"input_length": shape[0]})}
+            if signal else {"n_features": len(pre["features"]), "n_classes": outputs_n})
+    task = {"task": cfg["task"]}
+    if regressor:
+        y = regression.targets(train_items.recordings, cfg["target_column"])
+        known = y[np.isfinite(y)]
+        if not len(known):
+            raise ValueError(f"target_column: no training recording has a known {cfg['target_column']}")
+        task["regression"] = {"column": cfg["target_column"], "mean": float(known.mean()),
+                          "scale": float(known.std()) or 1.0}
+    fit_items, val_truth = _supervised(train_items, task), _supervised(val_items, task)
+    if regressor and not (len(fit_items) and len(val_truth)):
+        raise ValueError(f"target_column: no training or validation window of known {cfg['target_column']}")
+    target_items = _target_items(cfg, name, pre, fs) if cfg["target"] else None
 
     dev = device_for(cfg["device"])
     torch.backends.cudnn.deterministic, torch.backends.cudnn.benchmark = True, False
@@ -165,68 +240,149 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = {"format": CHECKPOINT_FORMAT, "model": name, "model_args": args, "label_names": labels,
                   "fs_hz": fs, "preprocessing": pre, "train_data": str(cfg["data"]),
-                  "dataset": {"name": ds.info.get("name"), "version": ds.info.get("version")}, "config": cfg}
-    loss_fn = torch.nn.CrossEntropyLoss()
-    val_y = torch.as_tensor(val_items.labels)
+                  "dataset": {"name": ds.info.get("name"), "version": ds.info.get("version")}, "config": cfg, **task}
+    loss_fn = torch.nn.MSELoss() if regressor else torch.nn.CrossEntropyLoss()
+    val_idx = val_truth.index if regressor else slice(None)  # the windows the validation loss reads
+    val_y = torch.from_numpy(val_truth.y) if regressor else torch.as_tensor(val_items.labels)
     stopped = False
     for epoch in range(len(history) + 1, cfg["epochs"] + 1):
         if best_epoch is not None and history[-1]["epoch"] - best_epoch >= cfg["patience"]:
             stopped = True
             break
         t0 = time.perf_counter()
-        loader = DataLoader(train_items, batch_size=cfg["batch_size"], shuffle=True, num_workers=cfg["workers"],
+        loader = DataLoader(fit_items, batch_size=cfg["batch_size"], shuffle=True, num_workers=cfg["workers"],
                             generator=torch.Generator().manual_seed(_epoch_seed(cfg["seed"], epoch)),
-                            drop_last=len(train_items) > cfg["batch_size"])
+                            drop_last=len(fit_items) > cfg["batch_size"])
+        targets = _target_batches(target_items, len(loader), cfg, epoch) if cfg["adapt"] == "coral" else None
         model.train()
         total, n = 0.0, 0
         bar = tqdm(loader, desc=f"epoch {epoch}/{cfg['epochs']}", disable=not progress, leave=False)
         for x, y in bar:
             x, y = x.to(dev), y.to(dev)
             opt.zero_grad()
-            loss = loss_fn(model(x), y)
+            if targets is None:
+                loss = loss_fn(_squeeze(model(x), regressor), y)
+            else:  # source and target forwarded together: batch norm sees both domains, as at test time
+                f = model.embed(torch.cat([x, next(targets)[0].to(dev)]))
+                loss = (loss_fn(_squeeze(model.head(f[:len(x)]), regressor), y)
+                        + cfg["adapt_weight"] * coral_loss(f[:len(x)], f[len(x):]))
             loss.backward()
             opt.step()
             total, n = total + loss.item() * len(y), n + len(y)
             bar.set_postfix(loss=f"{total / n:.4f}")
-        logits = predict(model, val_items, dev)
-        val = classification_metrics(np.array(labels, dtype=object)[val_items.labels], logits.argmax(axis=1), labels)
-        val_loss = float(loss_fn(torch.from_numpy(logits), val_y))
-        history.append({"epoch": epoch, "train_loss": total / n, "val_loss": val_loss, "val_accuracy": val["accuracy"],
-                        "val_macro_f1": val["macro_f1"], "seconds": round(time.perf_counter() - t0, 3)})
-        if best_score is None or (val["macro_f1"], -val_loss) > best_score:
-            best_epoch, best_score = epoch, (val["macro_f1"], -val_loss)
+        raw = predict(model, val_items, dev)
+        val_loss = float(loss_fn(_squeeze(torch.from_numpy(raw[val_idx]), regressor), val_y))
+        val, score_key = _validation(checkpoint, val_items, raw, val_loss)
+        history.append({"epoch": epoch, "train_loss": total / n, "val_loss": val_loss, **val,
+                        "seconds": round(time.perf_counter() - t0, 3)})
+        if best_score is None or score_key > best_score:
+            best_epoch, best_score = epoch, score_key
             best_state = copy.deepcopy({k: v.cpu() for k, v in model.state_dict().items()})
             save_checkpoint(out / "model.pt", checkpoint | {"state_dict": best_state, "best_epoch": best_epoch,
-                                                           "val_metrics": {"accuracy": val["accuracy"], "macro_f1": val["macro_f1"]}})
+                                                           "val_metrics": {k[4:]: v for k, v in val.items()}})
         save_checkpoint(out / "last.pt", {"config": cfg, "history": history, "best_epoch": best_epoch,
                                           "best_score": list(best_score), "best_state": best_state,
                                           "model": model.state_dict(), "optimizer": opt.state_dict()})
         if progress:
-            tqdm.write(f"epoch {epoch}: train loss {total / n:.4f}, val loss {val_loss:.4f}, val accuracy "
-                       f"{val['accuracy']:.4f}, val macro-F1 {val['macro_f1']:.4f}" + (" *" if best_epoch == epoch else ""))
+            tqdm.write(f"epoch {epoch}: train loss {total / n:.4f}, val loss {val_loss:.4f}, "
+                       + ", ".join(f"{k.replace('_', ' ')} {v:.4f}" for k, v in val.items())
+                       + (" *" if best_epoch == epoch else ""))
 
     model.load_state_dict(best_state)
     parts = {"validation": val_items, **({"test": test_items} if test_items is not None else {})}
-    results = {role: score([(items, predict(model, items, dev))], labels)[0] for role, items in parts.items()}
+    results = {role: score_task(checkpoint, [(items, outputs(checkpoint, predict(model, items, dev)))])
+               for role, items in parts.items()}
     reported = "test" if test_items is not None else "validation"
+    adaptation = None
+    if cfg["adapt"]:
+        adaptation = {"method": cfg["adapt"], "target": str(cfg["target"]), "target_windows": len(target_items),
+                      **({"weight": cfg["adapt_weight"]} if cfg["adapt"] == "coral" else {}),
+                      "selection": "source validation split; the target's labels are never read"}
+    if cfg["adapt"] == "adabn":  # the source splits above are scored with the source statistics
+        adabn(model, target_items, dev)
+        save_checkpoint(out / "model.pt", load_checkpoint(out / "model.pt") | {
+            "state_dict": {k: v.cpu() for k, v in model.state_dict().items()}, "source_state_dict": best_state,
+            "adaptation": adaptation})
+    elif adaptation:
+        save_checkpoint(out / "model.pt", load_checkpoint(out / "model.pt") | {"adaptation": adaptation})
     metrics = {"model": name, "data": str(cfg["data"]), "split": cfg["test_split"] if test_items is not None else cfg["val_split"],
-               **results[reported], "validation": results["validation"], "best_epoch": best_epoch,
-               "epochs_run": len(history), "stopped_early": stopped,
-               "selection": "best validation macro-F1, ties by validation loss; the test split is not used",
+               "input": cfg["input"], "task": cfg["task"], **results[reported][0],
+               "validation": results["validation"][0], "best_epoch": best_epoch,
+               "epochs_run": len(history), "stopped_early": stopped, "adaptation": adaptation,
+               "selection": f"best validation {'MAE' if regressor else 'macro-F1'}, ties by validation loss; "
+                            "the test split is not used",
                "conditions": {role: _conditions(items) for role, items in
                               {"train": train_items, **parts}.items()},
                "config": cfg, "history": history}
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-    plot_confusion(metrics, out / "confusion.png", f"{name}, {reported} split of {Path(str(cfg['data'])).name}")
+    write_figure(metrics, results[reported][1], out, f"{name}, {reported} split of {Path(str(cfg['data'])).name}")
     plot_curves(history, out / "curves.png", best_epoch)
     return metrics
+
+
+class _Supervised(torch.utils.data.Dataset):
+    """The windows of ``items`` whose target is known, with the standardised target as the label."""
+
+    def __init__(self, items, y: np.ndarray):
+        self.items, self.index = items, np.flatnonzero(np.isfinite(y))
+        self.y = y[self.index].astype(np.float32)
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, i: int):
+        return self.items[int(self.index[i])][0], torch.tensor(self.y[i])
+
+
+def _supervised(items, task: dict):
+    """What the loss reads: ``items`` themselves for a classifier, their sized windows for a regressor."""
+    if task["task"] != "regression":
+        return items
+    t = task["regression"]
+    y = regression.targets(items.recordings, t["column"])[items.recording_index]
+    return _Supervised(items, (y - t["mean"]) / t["scale"])
+
+
+def _squeeze(out: torch.Tensor, regressor: bool) -> torch.Tensor:
+    return out[:, 0] if regressor else out
+
+
+def _validation(checkpoint: dict, items, raw: np.ndarray, val_loss: float) -> tuple[dict, tuple]:
+    """The validation scores of an epoch (``val_*`` history keys) and the key the best epoch maximises:
+    macro-F1 (a regressor: minus the MAE of its sized windows), ties by the lower validation loss."""
+    if checkpoint["task"] == "regression":
+        m, _ = regression.score([(items, outputs(checkpoint, raw))], checkpoint["regression"]["column"])
+        return {"val_mae": m["mae"]}, (-m["mae"], -val_loss)
+    names = checkpoint["label_names"]
+    m = classification_metrics(np.array(names, dtype=object)[items.labels], raw.argmax(axis=1), names)
+    return ({"val_accuracy": m["accuracy"], "val_macro_f1": m["macro_f1"], "val_balanced_accuracy": m["balanced_accuracy"]},
+            (m["macro_f1"], -val_loss))
+
+
+def _target_items(cfg: dict, name: str, pre: dict, fs):
+    """The windows of every split of the ``--target`` dataset, cut as the model reads them, labels not
+    read (``labelled=False``)."""
+    ds = storage.open_dataset(cfg["target"], checksums=cfg.get("checksums", True))
+    parts = [dataset_for(name, pre, fs, ds, split, labelled=False) for split in ds.splits]
+    items = torch.utils.data.ConcatDataset(parts)
+    if not len(items):
+        raise ValueError(f"target: {ds.url}: no window of {cfg['window']} samples in any recording")
+    return items
+
+
+def _target_batches(items, steps: int, cfg: dict, epoch: int):
+    """``steps`` random target batches of ``batch_size`` windows (with replacement), seeded by
+    ``(seed, epoch)`` as the source shuffling is."""
+    g = torch.Generator().manual_seed(_epoch_seed(cfg["seed"] + 1, epoch))
+    sampler = torch.utils.data.RandomSampler(items, replacement=True, num_samples=steps * cfg["batch_size"], generator=g)
+    return iter(DataLoader(items, batch_size=cfg["batch_size"], sampler=sampler))
 
 
 def main(argv: list[str] | None = None) -> int:
     p = parser("python -m training.train", __doc__, "0 done, 2 bad input (arguments, dataset, leaking splits, "
                "checkpoint).")
     p.add_argument("--data", metavar="DIR_OR_URL", help="dataset (required for a new run)")
-    p.add_argument("--model", choices=list(MODELS), help=f"default {DEFAULTS['model']}")
+    p.add_argument("--model", choices=list(MODELS), help="default wdcnn (speccnn for --input logspec)")
     p.add_argument("--out", required=True, metavar="DIR", help="run folder, e.g. runs/NAME")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     p.add_argument("--epochs", type=int, help=f"maximum epochs (default {DEFAULTS['epochs']})")
@@ -240,6 +396,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--normalize", choices=("per_window", "none"), help="default per_window (zero mean, unit variance)")
     p.add_argument("--order-domain", type=int, metavar="N", help="resample to N samples per tacho-shaft revolution")
     p.add_argument("--fs", type=float, help="resample the signals to this rate (default: the training split's)")
+    p.add_argument("--input", choices=INPUTS, help="what the model reads: raw windows (default), their "
+                   "squared-envelope spectrum, order spectrum (needs --order-domain) or log-spectrogram")
+    p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="--input envelope: the demodulation "
+                   "band, Hz (orders with --order-domain; default: chosen per window by the fast kurtogram)")
+    p.add_argument("--nperseg", type=int, help=f"--input logspec: frame length, samples (default {DEFAULTS['nperseg']}, hop half of it)")
+    p.add_argument("--target", metavar="DIR_OR_URL", help="unlabelled target data (every split; labels never read) for --adapt")
+    p.add_argument("--adapt", choices=ADAPT, help="domain adaptation to --target: adabn (target batch-norm "
+                   "statistics) or coral (Deep CORAL feature alignment)")
+    p.add_argument("--adapt-weight", type=float, help=f"coral: weight of the CORAL loss (default {DEFAULTS['adapt_weight']})")
+    p.add_argument("--task", choices=TASKS, help="default classification")
+    p.add_argument("--target-column", metavar="COLUMN", help="--task regression: the scalar column to estimate, e.g. fault_size_mm")
     p.add_argument("--features", metavar="PATTERN", help="indicator columns for logreg/mlp (fnmatch, default all numeric extra columns)")
     p.add_argument("--seed", type=int, help=f"default {DEFAULTS['seed']}")
     p.add_argument("--train-split", help="default train")

@@ -21,7 +21,9 @@ Steps, each skipped when its output is already in ``--work``:
 2. ``datagen import`` of the measured files (a CSV listing with a label and speed per file) into
    ``WORK/real``, all in the ``test`` split;
 3. ``python -m training.train --model wdcnn`` on the simulated data (model selection on its
-   validation split only: the measured data takes no part);
+   validation split only); ``--input`` and ``--band``/``--order-domain`` are passed through, and with
+   ``--adapt adabn|coral`` the measured recordings are the unlabelled target (``--target WORK/real``:
+   their windows, never their labels, are seen in training; see docs/sim2real.md);
 4. ``python -m training.evaluate`` on every measured recording into ``WORK/eval``;
 5. ``datagen realism SIM SEGMENTS --out WORK/realism``, where SEGMENTS (``WORK/real_segments``) holds
    each measured recording cut into pieces as long as the simulated recordings (``--segment``, 1 s; up
@@ -148,14 +150,9 @@ def segment_listing(listing: Path, out: Path, seconds: float, per_file: int, fs_
     return seg_listing
 
 
-def balanced(metrics: dict) -> float:
-    recalls = [r for r in metrics["per_class_recall"].values() if r is not None]
-    return float(np.mean(recalls))
-
-
 def print_metrics(title: str, m: dict) -> None:
     names = m["label_names"]
-    print(f"\n{title}: n = {m['n']}, accuracy {m['accuracy']:.3f}, balanced accuracy {balanced(m):.3f}, "
+    print(f"\n{title}: n = {m['n']}, accuracy {m['accuracy']:.3f}, balanced accuracy {m['balanced_accuracy']:.3f}, "
           f"macro-F1 {m['macro_f1']:.3f}")
     print("  recall: " + ", ".join(f"{k} {v:.3f}" for k, v in m["per_class_recall"].items() if v is not None))
     width = max(len(n) for n in names) + 2
@@ -179,6 +176,10 @@ def main(argv=None) -> int:
     p.add_argument("--epochs", type=int, default=30)
     p.add_argument("--patience", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--input", default="raw", help="training.train --input (default %(default)s)")
+    p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="training.train --band (envelope)")
+    p.add_argument("--order-domain", type=int, metavar="N", help="training.train --order-domain")
+    p.add_argument("--adapt", choices=("adabn", "coral"), help="adapt to the measured recordings, unlabelled")
     p.add_argument("--scale", type=float, help="signal factor to m/s^2 (default: UESTC 1/10.22e-3, MFPT 9.80665)")
     p.add_argument("--no-realism", action="store_true", help="skip datagen realism")
     p.add_argument("--segment", type=float, default=1.0, help="length of the measured pieces for realism, s "
@@ -210,8 +211,11 @@ def main(argv=None) -> int:
         run(datagen + ["import", "--list", listing, "--out", real, "--name", f"{a.source}_measured"] + opts)
 
     if not (run_dir / "model.pt").exists():
+        extra = (["--band", *a.band] if a.band else []) + (["--order-domain", a.order_domain] if a.order_domain else []) \
+            + (["--target", real, "--adapt", a.adapt] if a.adapt else [])
         run([sys.executable, "-m", "training.train", "--data", sim, "--model", "wdcnn", "--out", run_dir,
-             "--epochs", a.epochs, "--patience", a.patience, "--seed", a.seed, "--device", "cpu", "--quiet"])
+             "--epochs", a.epochs, "--patience", a.patience, "--seed", a.seed, "--device", "cpu", "--quiet",
+             "--input", a.input, *extra])
     run([sys.executable, "-m", "training.evaluate", "--checkpoint", run_dir / "model.pt", "--data", real,
          "--out", eval_dir, "--device", "cpu", "--quiet"])
     if not a.no_realism:
@@ -230,10 +234,11 @@ def main(argv=None) -> int:
     print_metrics("measured, per recording", m["recording"])
     for r in csv.DictReader(open(eval_dir / "predictions.csv")):
         print(f"  {r['sample_id']}: {r['true']} -> {r['predicted']} ({float(r['probability']):.2f}, {r['windows']} windows)")
-    summary = {"source": a.source, "simulated": str(sim), "measured": str(real),
-               "window": {"balanced_accuracy": balanced(m), "accuracy": m["accuracy"],
+    summary = {"source": a.source, "simulated": str(sim), "measured": str(real), "input": a.input, "adapt": a.adapt,
+               "seed": a.seed, "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
+               "window": {"balanced_accuracy": m["balanced_accuracy"], "accuracy": m["accuracy"],
                           "per_class_recall": m["per_class_recall"], "confusion_matrix": m["confusion_matrix"]},
-               "recording": {"balanced_accuracy": balanced(m["recording"]), "accuracy": m["recording"]["accuracy"],
+               "recording": {"balanced_accuracy": m["recording"]["balanced_accuracy"], "accuracy": m["recording"]["accuracy"],
                              "per_class_recall": m["recording"]["per_class_recall"],
                              "confusion_matrix": m["recording"]["confusion_matrix"]},
                "label_names": m["label_names"]}

@@ -11,7 +11,7 @@ import torch
 import training.inputs
 from training import evaluate as ev
 from training import train as tr
-from training.adapt import adabn, coral_loss
+from training.adapt import adabn, coral_loss, dann_lambda, grad_reverse
 from training.data import WindowDataset, order_resample
 from training.inputs import envelope_input, input_shape, kurtogram_band, log_spectrogram, model_input, order_spectrum
 from training.metrics import classification_metrics
@@ -152,7 +152,7 @@ def shifted_tone(fs, gain, classes, n=8192):
     return signal
 
 
-@pytest.mark.parametrize("method", ["adabn", "coral"])
+@pytest.mark.parametrize("method", ["adabn", "coral", "dann"])
 def test_target_labels_are_never_read(tones, tmp_path, method):
     """The same target recordings under two different labellings (and label names) give identical weights."""
     sig = shifted_tone(24e3, 3.0, [0, 1, 2, 0, 1, 2])
@@ -195,6 +195,41 @@ def test_adabn_statistics_are_the_targets(tmp_path):
     torch.testing.assert_close(bn.running_mean, h.mean(dim=1), rtol=1e-4, atol=1e-5)
     torch.testing.assert_close(bn.running_var, h.var(dim=1), rtol=1e-3, atol=1e-5)
     assert bn.momentum == 0.1
+
+
+def test_gradient_reversal_and_its_ramp():
+    x = torch.tensor([1.0, -2.0], requires_grad=True)
+    y = grad_reverse(x, 0.25)
+    (3 * y).sum().backward()
+    assert torch.equal(y, x.detach()) and x.grad.tolist() == [-0.75, -0.75]
+    assert dann_lambda(0.0) == 0.0 and dann_lambda(1.0) == pytest.approx(1.0, abs=1e-4)
+    assert dann_lambda(0.5) == pytest.approx(2 / (1 + np.exp(-5)) - 1)
+
+
+def test_dann_resume_equals_uninterrupted(tones, tmp_path, monkeypatch):
+    """The target batches are seeded per epoch and the discriminator is in last.pt: a run interrupted in
+    its third epoch and resumed is the run that was not interrupted (the reversal ramp follows the
+    planned epochs, so the run is cut rather than extended)."""
+    target = write_synthetic(tmp_path / "t", {"test": [0, 1, 2] * 2}, 24e3, NAMES, shifted_tone(24e3, 3.0, [0, 1, 2] * 2))
+    opts = dict(data=str(tones), target=str(target), adapt="dann", batch_size=32, patience=100, progress=False)
+    tr.train(tmp_path / "whole", epochs=3, **opts)
+    calls, predict = [], tr.predict
+
+    def interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return predict(*args, **kwargs)
+
+    monkeypatch.setattr(tr, "predict", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        tr.train(tmp_path / "cut", epochs=3, **opts)
+    monkeypatch.setattr(tr, "predict", predict)
+    assert len(torch.load(tmp_path / "cut" / "last.pt", weights_only=True)["history"]) == 2
+    tr.train(tmp_path / "cut", resume=True, progress=False)
+    a, b = (torch.load(tmp_path / d / "last.pt", weights_only=True) for d in ("whole", "cut"))
+    for part in ("model", "discriminator"):
+        assert all(torch.equal(a[part][k], b[part][k]) for k in a[part]), part
 
 
 def test_coral_loss_closed_form():

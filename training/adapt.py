@@ -8,16 +8,23 @@
 - ``coral`` (Sun and Saenko, "Deep CORAL", ECCV 2016 workshops): each step adds
   ``weight * coral_loss`` between the penultimate features (``model.embed``) of the source batch and
   of a target batch of the same size, forwarded together, to the task loss (:func:`coral_loss`).
+- ``dann`` (Ganin and Lempitsky, "Unsupervised domain adaptation by backpropagation", ICML 2015): a
+  domain discriminator (:class:`DomainDiscriminator`) learns to tell source features from target ones
+  through a gradient-reversal layer, so the feature extractor learns to make them indistinguishable;
+  ``weight * dann_loss`` is added as for CORAL, the reversal ramped up by :func:`dann_lambda`.
 
-Neither reads a target label: the target windows are loaded with ``labelled=False``.
+No method reads a target label: the target windows are loaded with ``labelled=False``.
 """
 from __future__ import annotations
+
+import math
 
 import torch
 from torch import nn
 from torch.utils.data import DataLoader
 
-ADAPT = ("adabn", "coral")
+ADAPT = ("adabn", "coral", "dann")
+ALIGN = ("coral", "dann")  # trained on a source and a target batch at every step
 BN = (nn.BatchNorm1d, nn.BatchNorm2d)
 
 
@@ -33,6 +40,57 @@ def coral_loss(source: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     the means (which batch norm aligns)."""
     d = source.shape[1]
     return ((covariance(source) - covariance(target)) ** 2).sum() / (4 * d * d)
+
+
+class _Reverse(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, x, lam):
+        ctx.lam = lam
+        return x.view_as(x)
+
+    @staticmethod
+    def backward(ctx, grad):
+        return -ctx.lam * grad, None
+
+
+def grad_reverse(x: torch.Tensor, lam: float) -> torch.Tensor:
+    """Identity forward; the gradient multiplied by ``-lam`` backward (the gradient-reversal layer)."""
+    return _Reverse.apply(x, lam)
+
+
+def dann_lambda(progress: float) -> float:
+    r"""Gradient-reversal factor :math:`2 / (1 + e^{-10 p}) - 1` at training progress :math:`p \in [0, 1]`
+    (Ganin and Lempitsky 2015): 0 at the start, while the discriminator's signal is noise, near 1 from
+    about a third of the training on."""
+    return 2.0 / (1.0 + math.exp(-10.0 * progress)) - 1.0
+
+
+class DomainDiscriminator(nn.Module):
+    """Source-or-target logit from ``n_features`` penultimate features: one hidden layer of ReLUs."""
+
+    def __init__(self, n_features: int, hidden: int = 100):
+        super().__init__()
+        self.net = nn.Sequential(nn.Linear(n_features, hidden), nn.ReLU(), nn.Linear(hidden, 1))
+
+    def forward(self, f: torch.Tensor) -> torch.Tensor:
+        return self.net(f)[:, 0]
+
+
+def dann_loss(discriminator: nn.Module, source: torch.Tensor, target: torch.Tensor, lam: float) -> torch.Tensor:
+    """Binary cross-entropy of ``discriminator`` telling ``source`` (0) from ``target`` (1) features seen
+    through :func:`grad_reverse`: minimising it trains the discriminator and, reversed by ``lam``, makes
+    the features domain-invariant."""
+    logits = discriminator(grad_reverse(torch.cat([source, target]), lam))
+    domain = torch.cat([torch.zeros(len(source)), torch.ones(len(target))]).to(logits)
+    return nn.functional.binary_cross_entropy_with_logits(logits, domain)
+
+
+def alignment_loss(method: str, source: torch.Tensor, target: torch.Tensor, discriminator=None,
+                   progress: float = 0.0) -> torch.Tensor:
+    """The loss of ``method`` (``coral`` or ``dann``) between source and target features."""
+    if method == "coral":
+        return coral_loss(source, target)
+    return dann_loss(discriminator, source, target, dann_lambda(progress))
 
 
 @torch.no_grad()

@@ -11,7 +11,7 @@ revolution first) or, with ``--input envelope|order``, their squared-envelope or
 ``speccnn`` reads log-spectrograms (``--input logspec``, its default model); ``logreg`` and ``mlp`` the
 numeric indicator columns of each recording (:mod:`training.inputs`).
 
-Domain adaptation (:mod:`training.adapt`): ``--target DATA --adapt adabn|coral`` adapts the model to the
+Domain adaptation (:mod:`training.adapt`): ``--target DATA --adapt adabn|coral|dann`` adapts the model to the
 windows of every split of DATA, whose labels are never read (the model is still selected on the
 source validation split). ``--task regression --target-column COLUMN`` trains a regressor (MSE on the
 standardised target, selected by validation MAE; :mod:`training.regression` for healthy and unsized
@@ -47,7 +47,7 @@ from tqdm import tqdm
 from datagen.dataset import storage
 
 from . import parser, regression
-from .adapt import ADAPT, adabn, coral_loss
+from .adapt import ADAPT, ALIGN, DomainDiscriminator, adabn, alignment_loss
 from .data import feature_columns
 from .evaluate import dataset_for, device_for, outputs, predict, score_task, summary, write_figure
 from .inputs import INPUTS, input_shape
@@ -230,10 +230,14 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     if not signal:
         model.fit_scaling(torch.from_numpy(train_items.features))
     model.to(dev)
-    opt = torch.optim.Adam(model.parameters(), lr=cfg["lr"], weight_decay=cfg["weight_decay"])
+    disc = DomainDiscriminator(model.head.in_features).to(dev) if cfg["adapt"] == "dann" else None
+    opt = torch.optim.Adam([*model.parameters(), *(disc.parameters() if disc else [])], lr=cfg["lr"],
+                           weight_decay=cfg["weight_decay"])
     history, best_epoch, best_score, best_state = [], None, None, None
     if state is not None:
         model.load_state_dict(state["model"])
+        if disc is not None:
+            disc.load_state_dict(state["discriminator"])
         opt.load_state_dict(state["optimizer"])
         history, best_epoch, best_score, best_state = (state["history"], state["best_epoch"],
                                                        tuple(state["best_score"]), state["best_state"])
@@ -253,19 +257,20 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
         loader = DataLoader(fit_items, batch_size=cfg["batch_size"], shuffle=True, num_workers=cfg["workers"],
                             generator=torch.Generator().manual_seed(_epoch_seed(cfg["seed"], epoch)),
                             drop_last=len(fit_items) > cfg["batch_size"])
-        targets = _target_batches(target_items, len(loader), cfg, epoch) if cfg["adapt"] == "coral" else None
+        targets = _target_batches(target_items, len(loader), cfg, epoch) if cfg["adapt"] in ALIGN else None
         model.train()
         total, n = 0.0, 0
         bar = tqdm(loader, desc=f"epoch {epoch}/{cfg['epochs']}", disable=not progress, leave=False)
-        for x, y in bar:
+        for step, (x, y) in enumerate(bar):
             x, y = x.to(dev), y.to(dev)
             opt.zero_grad()
             if targets is None:
                 loss = loss_fn(_squeeze(model(x), regressor), y)
             else:  # source and target forwarded together: batch norm sees both domains, as at test time
                 f = model.embed(torch.cat([x, next(targets)[0].to(dev)]))
-                loss = (loss_fn(_squeeze(model.head(f[:len(x)]), regressor), y)
-                        + cfg["adapt_weight"] * coral_loss(f[:len(x)], f[len(x):]))
+                align = alignment_loss(cfg["adapt"], f[:len(x)], f[len(x):], disc,
+                                       (epoch - 1 + step / len(loader)) / cfg["epochs"])
+                loss = loss_fn(_squeeze(model.head(f[:len(x)]), regressor), y) + cfg["adapt_weight"] * align
             loss.backward()
             opt.step()
             total, n = total + loss.item() * len(y), n + len(y)
@@ -282,7 +287,8 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
                                                            "val_metrics": {k[4:]: v for k, v in val.items()}})
         save_checkpoint(out / "last.pt", {"config": cfg, "history": history, "best_epoch": best_epoch,
                                           "best_score": list(best_score), "best_state": best_state,
-                                          "model": model.state_dict(), "optimizer": opt.state_dict()})
+                                          "model": model.state_dict(), "optimizer": opt.state_dict(),
+                                          **({"discriminator": disc.state_dict()} if disc else {})})
         if progress:
             tqdm.write(f"epoch {epoch}: train loss {total / n:.4f}, val loss {val_loss:.4f}, "
                        + ", ".join(f"{k.replace('_', ' ')} {v:.4f}" for k, v in val.items())
@@ -296,7 +302,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     adaptation = None
     if cfg["adapt"]:
         adaptation = {"method": cfg["adapt"], "target": str(cfg["target"]), "target_windows": len(target_items),
-                      **({"weight": cfg["adapt_weight"]} if cfg["adapt"] == "coral" else {}),
+                      **({"weight": cfg["adapt_weight"]} if cfg["adapt"] in ALIGN else {}),
                       "selection": "source validation split; the target's labels are never read"}
     if cfg["adapt"] == "adabn":  # the source splits above are scored with the source statistics
         adabn(model, target_items, dev)
@@ -403,8 +409,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--nperseg", type=int, help=f"--input logspec: frame length, samples (default {DEFAULTS['nperseg']}, hop half of it)")
     p.add_argument("--target", metavar="DIR_OR_URL", help="unlabelled target data (every split; labels never read) for --adapt")
     p.add_argument("--adapt", choices=ADAPT, help="domain adaptation to --target: adabn (target batch-norm "
-                   "statistics) or coral (Deep CORAL feature alignment)")
-    p.add_argument("--adapt-weight", type=float, help=f"coral: weight of the CORAL loss (default {DEFAULTS['adapt_weight']})")
+                   "statistics), coral (Deep CORAL feature alignment) or dann (domain-adversarial)")
+    p.add_argument("--adapt-weight", type=float, help=f"coral, dann: weight of the alignment loss (default {DEFAULTS['adapt_weight']})")
     p.add_argument("--task", choices=TASKS, help="default classification")
     p.add_argument("--target-column", metavar="COLUMN", help="--task regression: the scalar column to estimate, e.g. fault_size_mm")
     p.add_argument("--features", metavar="PATTERN", help="indicator columns for logreg/mlp (fnmatch, default all numeric extra columns)")

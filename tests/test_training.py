@@ -97,6 +97,26 @@ def test_checkpoint_reloads(trained, tiny):
     assert classification_metrics(names[items.labels], pred, m["label_names"])["confusion_matrix"] == m["confusion_matrix"]
 
 
+def test_checkpoints_from_before_the_input_options_still_work(trained, tiny, tmp_path):
+    """A model.pt without the input, band, nperseg and task keys (written before they existed) evaluates
+    as the raw-window classifier it is, and a last.pt without the new config keys resumes."""
+    out, m = trained
+    ckpt = torch.load(out / "model.pt", weights_only=True)
+    for key in ("input", "band", "nperseg"):
+        del ckpt["preprocessing"][key]
+    del ckpt["task"]
+    torch.save(ckpt, tmp_path / "old.pt")
+    e = ev.evaluate(tmp_path / "old.pt", tiny, split="test", progress=False)
+    assert e["confusion_matrix"] == m["confusion_matrix"] and e["input"] == "raw"
+    run = tmp_path / "run"
+    tr.train(run, data=str(tiny), model="wdcnn", epochs=1, batch_size=32, progress=False)
+    last = torch.load(run / "last.pt", weights_only=True)
+    for key in ("input", "band", "nperseg", "target", "adapt", "adapt_weight", "task", "target_column"):
+        del last["config"][key]
+    torch.save(last, run / "last.pt")
+    assert tr.train(run, resume=True, epochs=2, progress=False)["epochs_run"] == 2
+
+
 def test_resume_equals_uninterrupted(tiny, tmp_path):
     opts = dict(data=str(tiny), model="wdcnn", batch_size=32, patience=100, seed=1, progress=False)
     whole = tr.train(tmp_path / "whole", epochs=4, **opts)

@@ -313,6 +313,7 @@ def test_balanced_accuracy():
     (["--task", "regression"], "target_column: --task regression needs"),
     (["--target-column", "fault_size_mm"], "target_column"),
     (["--task", "regression", "--target-column", "nope"], "target_column: no numeric column 'nope'"),
+    (["--task", "regression", "--target-column", "fault_type"], "target_column: 'fault_type' is not numeric"),
     (["--model", "mlp", "--input", "envelope"], "input: the mlp baseline"),
 ])
 def test_option_errors(tones, tmp_path, capsys, argv, message):

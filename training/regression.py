@@ -19,7 +19,10 @@ def targets(recordings, column: str) -> np.ndarray:
     where unsized (see the module)."""
     if column not in recordings:
         raise ValueError(f"target_column: no numeric column {column!r} in the data")
-    y = recordings[column].to_numpy(dtype=float).copy()
+    try:
+        y = recordings[column].to_numpy(dtype=float).copy()
+    except (TypeError, ValueError):
+        raise ValueError(f"target_column: {column!r} is not numeric") from None
     if column.startswith(FAULT_PREFIX):
         healthy = recordings["fault_type"].to_numpy(dtype=object) == "healthy"
         y[~healthy & ~(y > 0)] = np.nan

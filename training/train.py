@@ -123,7 +123,7 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
     if not last.exists():
         raise FileNotFoundError(f"{last}: no run to resume")
     state = load_checkpoint(last, "cpu", RESUME_STATE)
-    cfg = state["config"]
+    cfg = DEFAULTS | state["config"]  # a run from before an option existed ran with its default
     changed = [k for k, v in options.items() if k not in RESUME_MAY_CHANGE and v != cfg[k]]
     if changed:
         raise ValueError(f"--resume: {', '.join(changed)} differ from the run in {out} (only "

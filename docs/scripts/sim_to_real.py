@@ -22,8 +22,9 @@ Steps, each skipped when its output is already in ``--work``:
    ``WORK/real``, all in the ``test`` split;
 3. ``python -m training.train --model wdcnn`` on the simulated data (model selection on its
    validation split only); ``--input`` and ``--band``/``--order-domain`` are passed through, and with
-   ``--adapt adabn|coral`` the measured recordings are the unlabelled target (``--target WORK/real``:
-   their windows, never their labels, are seen in training; see docs/sim2real.md);
+   ``--adapt adabn|coral`` the measured test recordings are the unlabelled target (``--target WORK/real``:
+   their windows, never their labels, are seen in training), or with ``--adapt-on GLOB...`` other measured
+   files, imported into ``WORK/target`` (see docs/sim2real.md);
 4. ``python -m training.evaluate`` on every measured recording into ``WORK/eval``;
 5. ``datagen realism SIM SEGMENTS --out WORK/realism``, where SEGMENTS (``WORK/real_segments``) holds
    each measured recording cut into pieces as long as the simulated recordings (``--segment``, 1 s; up
@@ -180,6 +181,8 @@ def main(argv=None) -> int:
     p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="training.train --band (envelope)")
     p.add_argument("--order-domain", type=int, metavar="N", help="training.train --order-domain")
     p.add_argument("--adapt", choices=("adabn", "coral"), help="adapt to the measured recordings, unlabelled")
+    p.add_argument("--adapt-on", nargs="+", metavar="GLOB", help="with --adapt: adapt to these measured files "
+                   "(e.g. '*_3.mat') instead of the test files themselves")
     p.add_argument("--scale", type=float, help="signal factor to m/s^2 (default: UESTC 1/10.22e-3, MFPT 9.80665)")
     p.add_argument("--no-realism", action="store_true", help="skip datagen realism")
     p.add_argument("--segment", type=float, default=1.0, help="length of the measured pieces for realism, s "
@@ -198,21 +201,25 @@ def main(argv=None) -> int:
 
     key, fs_key = ("Data", "SampleFrequency") if a.source == "uestc" else ("bearing.gs", "bearing.sr")
     scale = a.scale or (UESTC_SCALE if a.source == "uestc" else G)
-    if not real.exists():
-        listing = work / "listing.csv"
+    def measured(out: Path, listing: Path, include) -> None:
+        """Import the measured files matching ``include`` into ``out`` (skipped when it exists)."""
+        if out.exists():
+            return
         print(f"measured recordings under {a.data}:")
-        if a.source == "uestc":
-            n = uestc_listing(a.data, listing, a.include)
-            opts = ["--key", "Data", "--fs-key", "SampleFrequency", "--load-nm", "0", "--scale", scale]
-        else:
-            n = mfpt_listing(a.data, listing, a.include)
-            opts = ["--key", "bearing.gs", "--fs-key", "bearing.sr", "--load-nm", "0", "--scale", scale]
+        n = (uestc_listing if a.source == "uestc" else mfpt_listing)(a.data, listing, include)
         print(f"  {n} files")
-        run(datagen + ["import", "--list", listing, "--out", real, "--name", f"{a.source}_measured"] + opts)
+        run(datagen + ["import", "--list", listing, "--out", out, "--name", f"{a.source}_measured" + ("_target" if out != real else ""), "--key", key,
+                       "--fs-key", fs_key, "--load-nm", "0", "--scale", scale])
+
+    measured(real, work / "listing.csv", a.include)
+    target = real
+    if a.adapt_on:  # adapt to other measured files than the test ones (labels imported but never read)
+        target = work / "target"
+        measured(target, work / "target_listing.csv", a.adapt_on)
 
     if not (run_dir / "model.pt").exists():
         extra = (["--band", *a.band] if a.band else []) + (["--order-domain", a.order_domain] if a.order_domain else []) \
-            + (["--target", real, "--adapt", a.adapt] if a.adapt else [])
+            + (["--target", target, "--adapt", a.adapt] if a.adapt else [])
         run([sys.executable, "-m", "training.train", "--data", sim, "--model", "wdcnn", "--out", run_dir,
              "--epochs", a.epochs, "--patience", a.patience, "--seed", a.seed, "--device", "cpu", "--quiet",
              "--input", a.input, *extra])

@@ -12,7 +12,7 @@ import training.inputs
 from training import evaluate as ev
 from training import train as tr
 from training.adapt import adabn, coral_loss, dann_lambda, grad_reverse
-from training.data import WindowDataset, order_resample
+from training.data import StreamingDataset, WindowDataset, order_resample
 from training.inputs import envelope_input, input_shape, kurtogram_band, log_spectrogram, model_input, order_spectrum
 from training.metrics import classification_metrics
 from training.models import SpecCNN, create_model, load_classifier
@@ -102,6 +102,8 @@ def test_window_dataset_inputs(tmp_path):
     e = envelope_input(x, 24e3, (300, 3000))
     np.testing.assert_allclose(env[5][0][0].numpy(), (e - e.mean()) / e.std(), rtol=1e-4, atol=1e-5)
     assert spec[5][0].shape == (1, 129, 15) and abs(float(spec[5][0].mean())) < 1e-5
+    streamed = list(StreamingDataset(out, "train", window=2048, input="envelope", band=(300, 3000)))
+    assert len(streamed) == len(env) and torch.equal(streamed[0][0], env[0][0])
     with pytest.raises(ValueError, match="order_domain"):
         WindowDataset(out, "train", input="order")
     with pytest.raises(ValueError, match="input"):

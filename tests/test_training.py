@@ -89,11 +89,32 @@ def test_checkpoint_reloads(trained, tiny):
     assert isinstance(model, WDCNN) and not model.training
     assert ckpt["label_names"] == m["label_names"] and ckpt["fs_hz"] == 48000 and ckpt["best_epoch"] == m["best_epoch"]
     assert ckpt["preprocessing"] == {"window": 2048, "hop": 2048, "columns": ["accel"], "normalize": "per_window",
-                                          "order_domain": None, "features": None}
+                                          "order_domain": None, "features": None, "input": "raw", "band": None,
+                                          "nperseg": 128}
     items = WindowDataset(tiny, "test", window=2048)
     pred = ev.predict(model, items, "cpu").argmax(axis=1)
     names = np.array(m["label_names"], dtype=object)
     assert classification_metrics(names[items.labels], pred, m["label_names"])["confusion_matrix"] == m["confusion_matrix"]
+
+
+def test_checkpoints_from_before_the_input_options_still_work(trained, tiny, tmp_path):
+    """A model.pt without the input, band, nperseg and task keys (written before they existed) evaluates
+    as the raw-window classifier it is, and a last.pt without the new config keys resumes."""
+    out, m = trained
+    ckpt = torch.load(out / "model.pt", weights_only=True)
+    for key in ("input", "band", "nperseg"):
+        del ckpt["preprocessing"][key]
+    del ckpt["task"]
+    torch.save(ckpt, tmp_path / "old.pt")
+    e = ev.evaluate(tmp_path / "old.pt", tiny, split="test", progress=False)
+    assert e["confusion_matrix"] == m["confusion_matrix"] and e["input"] == "raw"
+    run = tmp_path / "run"
+    tr.train(run, data=str(tiny), model="wdcnn", epochs=1, batch_size=32, progress=False)
+    last = torch.load(run / "last.pt", weights_only=True)
+    for key in ("input", "band", "nperseg", "target", "adapt", "adapt_weight", "task", "target_column"):
+        del last["config"][key]
+    torch.save(last, run / "last.pt")
+    assert tr.train(run, resume=True, epochs=2, progress=False)["epochs_run"] == 2
 
 
 def test_resume_equals_uninterrupted(tiny, tmp_path):

@@ -189,8 +189,9 @@ def test_cms_and_lpm_agree_on_the_low_frequency_lines(machine, outer_race, fault
     f0 = getattr(bearing_frequencies(b.n_balls, b.ball_diameter, b.pitch_diameter, np.degrees(b.contact_angle), sp_),
                  line)
     gmf = machine.gears["pinion"].n_teeth * sp_
-    # a ball defect on the rolling track at every turn (no spin-axis wander, no spin slip): the line itself compared
-    sc = default_scenario(machine, fault, {"axis_wander": 0.0, "spin_slip": 0.0} if fault == "bearing_ball" else None)
+    # a ball defect on the rolling track at every turn (no spin-axis wander, no spin slip, no race damage): the line itself
+    pit = {"axis_wander": 0.0, "latitude": 0.0, "spin_slip": 0.0, "race_damage": 0.0}
+    sc = default_scenario(machine, fault, pit if fault == "bearing_ball" else None)
     recs = outer_race if fault == "bearing_outer_race" else {
         fid: simulate(machine, sc, 1.0, 3, Settings(fidelity=fid)) for fid in ("lpm", "cms")}
     for fid, rec in recs.items():

@@ -123,7 +123,7 @@ def test_ball_strikes_are_not_locked_to_the_nominal_spin():
 
     def harmonic(slip, k):
         m = rig()
-        fault = {"axis_wander": 0.0, "size": 0.5e-3, "spin_slip": slip}
+        fault = {"axis_wander": 0.0, "latitude": 0.0, "race_damage": 0.0, "size": 0.5e-3, "spin_slip": slip}
         rec = simulate(m, default_scenario(m, "bearing_ball", fault), 2.0, seed=4)
         f0 = fault_lines(machine_geometry(m), rec.labels["speed_hz"])["two_bsf"]
         f, s = envelope_spectrum(rec.primary, rec.fs, envelope_band(rec.fs))
@@ -257,3 +257,36 @@ def test_housing_mode_carries_the_pedestal_force_as_its_modal_accelerance():
     expected = abs(-w**2 / (m_k * (wk**2 - w**2 + 2j * zeta * w * wk)) * force)
     assert line(rec.primary - plain.primary, rec.fs, 30.0) == pytest.approx(expected, rel=0.02)
     assert expected > 0.3 * line(plain.primary, plain.fs, 30.0)  # a visible share of the line
+
+
+def test_race_damage_is_the_race_roughness_of_the_faulty_bearing():
+    """A defect's ``race_damage`` r is a race roughness of rms r on its bearing, attributed to the fault:
+    a ball defect of no depth with r sounds as loud as the healthy bearing given that roughness (the
+    same contact rule, other random draws; both Gaussian, kurtosis 3), its force is the fault's
+    (visibility above 0) and grows linearly with r (small against the Hertz approach)."""
+    from scipy.stats import kurtosis
+
+    r = 0.02e-6
+    healthy = simulate(rig(**{"bearings.de.surface.roughness": r}), default_scenario(rig()), 1.0, seed=5)
+
+    def damaged(rms):
+        m = rig()
+        return simulate(m, default_scenario(m, "bearing_ball", {"depth": 0.0, "race_damage": rms}), 1.0, seed=5)
+
+    one, two = damaged(r), damaged(2 * r)
+    assert np.std(one.primary) == pytest.approx(np.std(healthy.primary), rel=0.1)
+    assert kurtosis(one.primary, fisher=False) == pytest.approx(3.0, abs=0.3)
+    assert one.checks["fault_visibility"] > 0.1 and damaged(0.0).checks["fault_visibility"] == 0.0
+    assert np.std(two.primary) == pytest.approx(2 * np.std(one.primary), rel=0.05)
+
+
+@pytest.mark.parametrize("latitude_deg, strikes", [(3.0, True), (20.0, False), (-20.0, False)])
+def test_a_ball_defect_off_the_rolling_track_never_strikes(latitude_deg, strikes):
+    """A 0.5 mm pit held at ``latitude`` off the track (no wander): 3 deg (0.2 mm on the 7.94 mm ball) is
+    within half its width plus the contact's, 20 deg (1.4 mm) beyond, where the signal is healthy."""
+    m = rig()
+    fault = {"size": 0.5e-3, "depth": 20e-6, "axis_wander": 0.0, "latitude": np.radians(latitude_deg), "race_damage": 0.0}
+    rec = simulate(m, default_scenario(m, "bearing_ball", fault), 0.5, seed=2)
+    assert (rec.checks["fault_visibility"] > 0.1) == strikes
+    if not strikes:
+        assert np.array_equal(rec.primary, simulate(m, default_scenario(m), 0.5, seed=2).primary)

@@ -425,3 +425,27 @@ def test_ball_spin_fields_reach_the_fault_and_are_checked():
     assert problems(lambda b: b["classes"].__setitem__(1, {**d["classes"][1], "spin_slip": {"uniform": [0.1, 1.5]}})) == [
         "classes[1].spin_slip: must be in [0, 1), got 1.5 (at the high end of uniform [0.1, 1.5])"]
     assert any("spin_slip" in p for p in problems(setter("classes/1/spin_slip", 0.1)))  # an outer race takes none
+
+
+def test_race_damage_reaches_every_bearing_fault_in_micrometres_and_is_checked():
+    """``race_damage_um``: in um, on ball and race faults alike, 0 when absent, negative values refused
+    at either end of a distribution."""
+    d = copy.deepcopy(BASE)
+    d["classes"][1] = {"name": "ball", "type": "bearing_ball", "size_mm": 1.0, "race_damage_um": {"log_uniform": [0.01, 0.05]}}
+    faults = [s.scenario.faults[0] for s in plan(manifest_from_dict(d)) if s.label_name == "ball"]
+    assert faults and all(0.01e-6 <= f.race_damage <= 0.05e-6 for f in faults)
+    d["classes"][1] = {"name": "outer", "type": "bearing_outer_race", "race_damage_um": 0.02}
+    assert {s.scenario.faults[0].race_damage for s in plan(manifest_from_dict(d)) if s.label_name == "outer"} == {0.02e-6}
+    assert all(f.race_damage == 0.0 for s in plan(manifest_from_dict(copy.deepcopy(BASE))) for f in s.scenario.faults
+               if isinstance(f, BearingFault))
+    assert problems(setter("classes/1/race_damage_um", {"uniform": [-0.01, 0.02]})) == [
+        "classes[1].race_damage_um: must be >= 0, got -0.01 um (at the low end of uniform [-0.01, 0.02])"]
+
+
+def test_a_ball_defect_latitude_in_degrees_within_the_hemisphere():
+    d = copy.deepcopy(BASE)
+    d["classes"][1] = {"name": "ball", "type": "bearing_ball", "size_mm": 1.0, "latitude_deg": {"uniform": [-60, 60]}}
+    faults = [s.scenario.faults[0] for s in plan(manifest_from_dict(d)) if s.label_name == "ball"]
+    assert faults and all(abs(f.latitude) <= np.radians(60) for f in faults) and len({f.latitude for f in faults}) > 1
+    assert problems(lambda b: b["classes"].__setitem__(1, {**d["classes"][1], "latitude_deg": {"uniform": [0, 95]}})) == [
+        "classes[1].latitude_deg: 95 deg must be within +-90 deg (at the high end of uniform [0, 95])"]

@@ -49,8 +49,9 @@ FAULT_LINE = {"bearing_outer_race": "bpfo", "bearing_inner_race": "bpfi", "beari
 def runs():
     out = {}
     for preset, speed in CASES:
-        for fault in ["healthy", *FAULT_LINE]:
-            out[preset, speed, fault] = _run(preset, speed, fault)
+        for fault in ["healthy", *FAULT_LINE]:  # the pit alone on the track, its own spin slip off (test_excitation)
+            pit = {"spin_slip": 0.0, "latitude": 0.0, "race_damage": 0.0} if fault == "bearing_ball" else {}
+            out[preset, speed, fault] = _run(preset, speed, fault, **pit)
     return out
 
 

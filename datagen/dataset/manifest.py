@@ -72,10 +72,12 @@ Fault fields. Bearing faults (``bearing_outer_race``, ``bearing_inner_race``, ``
 ``bearing``, ``row``, ``ball`` (ball faults), ``extent`` (``localized`` | ``extended``, race faults),
 ``size_mm`` (localized: spall length along the surface), ``width_mm`` (localized: across it; the
 share of the contact it covers loses support; default: a race defect spans the contact, a ball
-defect is as wide as long), ``axis_wander_deg`` and ``spin_slip`` (ball faults: the spin axis's wander,
-std of the defect's latitude, default 17 deg; the cumulative jitter of its strikes, default 0.1), ``depth_mm``, ``angle_deg`` (race faults:
+defect is as wide as long), ``axis_wander_deg``, ``latitude_deg`` and ``spin_slip`` (ball faults: the spin
+axis's wander, std of the defect's latitude, default 17 deg; its mean latitude off the rolling track,
+default 0; the cumulative jitter of its strikes, default 0.1), ``depth_mm``, ``angle_deg`` (race faults:
 centre from the centre of the load zone), ``entry``/``exit`` (ramp fractions), ``arc_deg`` and
-``roughness_um`` (extended). Gear faults (``gear_crack``, ``gear_spall``, ``gear_chipped_tooth``,
+``roughness_um`` (extended), ``race_damage_um`` (every bearing fault: rms roughness its debris adds to
+both races of its bearing, default 0). Gear faults (``gear_crack``, ``gear_spall``, ``gear_chipped_tooth``,
 ``gear_missing_tooth``): ``gear``, ``tooth``, ``n_teeth`` (adjacent faulty teeth, at most all but one),
 ``severity`` (not for a missing tooth), ``crack_depth_mm`` and ``crack_angle_deg`` (crack by the
 potential-energy method instead of ``severity``), ``spall_length_mm``, ``spall_position``,
@@ -211,6 +213,7 @@ BEARING_FIELDS = {
     "depth_mm": ("depth", MM), "angle_deg": ("angle", DEGREES), "entry": ("entry", FLOAT), "exit": ("exit", FLOAT),
     "arc_deg": ("arc", DEGREES), "roughness_um": ("roughness", UM), "width_mm": ("width", MM),
     "axis_wander_deg": ("axis_wander", DEGREES), "spin_slip": ("spin_slip", FLOAT),
+    "race_damage_um": ("race_damage", UM), "latitude_deg": ("latitude", DEGREES),
 }
 GEAR_FIELDS = {
     "gear": ("gear", NAME), "tooth": ("tooth", INT), "n_teeth": ("n_teeth", INT), "severity": ("severity", FLOAT),
@@ -226,10 +229,10 @@ def applicable_fields(fault_type: str, extent: str) -> tuple[str, ...]:
     """The manifest fields a fault of this type and extent takes."""
     if fault_type in ("bearing_outer_race", "bearing_inner_race"):
         shape = ("size_mm", "width_mm") if extent == "localized" else ("arc_deg", "roughness_um")
-        return ("bearing", "row", *shape, "depth_mm", "angle_deg", "entry", "exit")
+        return ("bearing", "row", *shape, "depth_mm", "angle_deg", "entry", "exit", "race_damage_um")
     if fault_type == "bearing_ball":
         return ("bearing", "row", "ball", "size_mm", "width_mm", "depth_mm", "entry", "exit", "axis_wander_deg",
-                "spin_slip")
+                "latitude_deg", "spin_slip", "race_damage_um")
     common = ("gear", "tooth", "n_teeth")
     return common + {"gear_crack": ("severity", "crack_depth_mm", "crack_angle_deg"),
                      "gear_spall": ("severity", "spall_length_mm", "spall_position", "spall_depth_um"),
@@ -1384,10 +1387,11 @@ class _Parser:
         if base is None:
             return None
         for k in allowed:  # defaults for the fields not given, so that every value is resolved
-            if k not in fields and k not in ("crack_depth_mm", "crack_angle_deg", "width_mm"):  # optional: None by default
+            if k not in fields and k not in ("crack_depth_mm", "crack_angle_deg"):
                 attr, ft = FaultSpec.attribute(k)
                 v = getattr(base, attr)
-                fields[k] = Fixed(v if ft.kind != "float" else float(f"{v / ft.factor:.12g}"))
+                if v is not None:  # optional fields (width, a ball defect's latitude) stay None: the physics decides
+                    fields[k] = Fixed(v if ft.kind != "float" else float(f"{v / ft.factor:.12g}"))
         if "crack_depth_mm" in fields and "crack_angle_deg" not in fields:
             fields["crack_angle_deg"] = Fixed(float(f"{base.crack_angle / DEG:.12g}"))
         spec = FaultSpec(ftype, extent, {k: fields[k] for k in allowed if k in fields}, base)

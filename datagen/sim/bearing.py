@@ -358,7 +358,7 @@ def _gaussian_roughness(
     return field / field.std()
 
 
-def _surface(fault_type: str, bearing: Bearing) -> tuple[float, str]:
+def defect_surface(fault_type: str, bearing: Bearing) -> tuple[float, str]:
     """Radius (m) and name of the surface a defect of ``fault_type`` lies on."""
     if fault_type == "bearing_outer_race":
         return outer_race_radius(bearing), "outer race"
@@ -395,7 +395,7 @@ def fault_problems(fault: BearingFault, bearing: Bearing, n_points: int = _TABLE
         out.append(f"row: {fault.row} outside 0..{rows - 1} (the bearing has {rows} row{'s' * (rows > 1)})")
     if not 0 <= fault.ball < balls:
         out.append(f"ball: {fault.ball} outside 0..{balls - 1} (the bearing has {balls} balls per row)")
-    radius, surface = _surface(fault.type, bearing)
+    radius, surface = defect_surface(fault.type, bearing)
     if fault.extent == "localized":
         limit, what = ((math.pi * radius, "half the ball circumference") if fault.type == "bearing_ball" else
                        (0.5 * math.pi * radius, f"a quarter of the {surface} circumference"))
@@ -430,8 +430,12 @@ def fault_problems(fault: BearingFault, bearing: Bearing, n_points: int = _TABLE
         out.append(f"width: must be > 0 (or none: the default), got {fault.width * 1e3:g} mm")
     if not fault.axis_wander >= 0.0:
         out.append(f"axis_wander: must be >= 0, got {fault.axis_wander:g} rad")
+    if fault.latitude is not None and not abs(fault.latitude) <= 0.5 * math.pi * (1 + 1e-12):  # +-90 deg in degrees
+        out.append(f"latitude: {math.degrees(fault.latitude):g} deg must be within +-90 deg")
     if not 0.0 <= fault.spin_slip < 1.0:
         out.append(f"spin_slip: must be in [0, 1), got {fault.spin_slip:g}")
+    if not fault.race_damage >= 0.0:
+        out.append(f"race_damage: must be >= 0, got {fault.race_damage * 1e6:g} um")
     return out
 
 
@@ -501,7 +505,7 @@ def defect_profile(
     if problems:
         raise ValueError("; ".join(problems))
     d = bearing.ball_diameter
-    radius = _surface(fault.type, bearing)[0]
+    radius = defect_surface(fault.type, bearing)[0]
 
     if fault.extent == "localized":
         length = fault.size

@@ -127,6 +127,10 @@ class ForceModel(NamedTuple):
     surf_outer: np.ndarray  # the outer race's
     surf_inner: np.ndarray  # the inner race's, over one turn of the ring
     surf_max: np.ndarray  # (n_b,) largest |outer| + |inner| depth: a ball further off contact skips the lookup
+    # (n_b, n_sf + 1) the roughness a faulty bearing's defects add to its races (m; zero elsewhere), and its largest
+    damage_outer: np.ndarray
+    damage_inner: np.ndarray
+    damage_max: np.ndarray  # (n_b,)
     cage0: np.ndarray  # (n_b,) cage angle = cage0 + cage_rate theta + cage wander
     cage_rate: np.ndarray
     ring_rate: np.ndarray  # (n_b,) inner-ring angle per radian of theta
@@ -281,6 +285,7 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                 ca = fm.cos_alpha[b]
                 cl = fm.clearance[b]
                 smax = fm.surf_max[b]
+                dmax = fm.damage_max[b]
                 cc = np.cos(phi_c)
                 sc = np.sin(phi_c)
                 ax = dx * cc + dy * sc  # the deflection in the cage frame, where the balls' directions are fixed
@@ -295,9 +300,10 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                     bc = fm.ball_cos[b, j]
                     bs = fm.ball_sin[b, j]
                     dlt = ax * bc + ay * bs - cl - fm.ball_gap[b, j]
-                    if dlt + smax <= 0.0:  # off contact whatever the surfaces and defects
+                    if dlt + smax + dmax <= 0.0:  # off contact whatever the surfaces and defects
                         continue
-                    if smax > 0.0:  # race surfaces under the ball: outer fixed, inner turning with the ring
+                    io, jn, fo, fn = 0, 0, 0.0, 0.0
+                    if smax + dmax > 0.0:  # race surfaces under the ball: outer fixed, inner turning with the ring
                         a = turn_o + fm.ball_off[b, j] * inv_two_pi
                         xo = (a - np.floor(a)) * n_sf
                         a = turn_i + fm.ball_off[b, j] * inv_two_pi
@@ -313,6 +319,11 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                     if faulty:
                         fx0 += q * bc
                         fy0 += q * bs
+                        if dmax > 0.0:  # the races as the defects' debris left them
+                            dlt -= (fm.damage_outer[b, io] * (1.0 - fo) + fm.damage_outer[b, io + 1] * fo
+                                    + fm.damage_inner[b, jn] * (1.0 - fn) + fm.damage_inner[b, jn + 1] * fn)
+                            h = max(dlt * ca, 0.0)
+                            q = h * np.sqrt(h)
                         if depth[j] != 0.0:
                             # the share of the contact over the defect loses the defect's depth, the rest keeps its approach
                             eta = _contact_share(0.5 * (lo[j] + hi[j]), hi[j] - lo[j], np.sqrt(ell[j] * h))

@@ -16,6 +16,7 @@ FAULT_TYPES = (
 BEARING_FAULTS = FAULT_TYPES[1:4]
 GEAR_FAULTS = FAULT_TYPES[4:]
 EXTENTS = ("localized", "extended")
+BALL_RACE_DAMAGE = 0.03e-6  # m rms, [A] fitted to the UESTC ball recordings' broadband rise over healthy
 FIDELITIES = ("lpm", "cms")  # lumped-parameter model; finite-element casing and shafts (datagen.sim.cms)
 VIRTUAL_SENSORS = ("recovery", "impulse_response")  # cms: Approach A (recovered), B (impulse responses)
 
@@ -52,12 +53,18 @@ class BearingFault:
     ``entry`` and ``exit`` are fractions of the length over which the depth ramps in (gradual) and out
     (abrupt). ``roughness`` is the rms depth variation of an extended fault. A ball defect meets a
     race only while the wandering spin axis brings it into the contact: its latitude off the rolling
-    track is a random process of standard deviation ``axis_wander``, and its strikes, half a spin
+    track is a random process about ``latitude`` (rad: where the spin axis leaves it; ``None``, the
+    default: drawn per recording, anywhere on the sphere, ``sin(latitude)`` uniform) of standard
+    deviation ``axis_wander``, and its strikes, half a spin
     turn apart, jitter by ``spin_slip`` cumulatively (a ball's spin is less held than the cage: strikes
     of measured ball faults rarely line up into a clear 2 BSF line). Across the rolling direction a
     defect covers ``width`` of the contact ellipse: that share of the contact's load (the Hertz
     pressure integrated over the strip, :func:`~datagen.sim.bearing.contact_share`) loses its
-    depth, the rest keeps its approach.
+    depth, the rest keeps its approach. ``race_damage`` (m rms) is the roughness the defect adds to
+    both races of its bearing, the debris of a pitted ball or spall rolled into them: a stationary
+    broadband rise. Its default (``None``) is 0 for race defects and :data:`BALL_RACE_DAMAGE` for a
+    ball: measured ball faults are a broadband rise of 2-13x the healthy rms with few clear impacts
+    (UESTC: Gaussian above 3 kHz, kurtosis 3-4, while their race faults' is 16-180).
     """
 
     type: str
@@ -74,7 +81,13 @@ class BearingFault:
     ball: int = 0
     width: float | None = None  # m across the rolling direction; None: a race defect spans the contact, a ball defect's is its size
     axis_wander: float = 0.3  # rad, std of a ball defect's latitude from the rolling track (spin-axis wander)
+    latitude: float | None = None  # rad, a ball defect's mean latitude from the rolling track (None: drawn)
     spin_slip: float = 0.1  # cumulative jitter of a ball defect's strike intervals (the cage's is the bearing's slip)
+    race_damage: float | None = None  # m rms, roughness its debris adds to both races (None: the type's default)
+
+    def __post_init__(self):
+        if self.race_damage is None:
+            object.__setattr__(self, "race_damage", BALL_RACE_DAMAGE if self.type == "bearing_ball" else 0.0)
 
 
 @dataclass(frozen=True)

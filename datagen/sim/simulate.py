@@ -327,6 +327,30 @@ def _gear_faults(scenario: Scenario, gear: str) -> tuple:
     return tuple(f for f in scenario.faults if isinstance(f, GearFault) and f.gear == gear)
 
 
+def mean_latitude(fault: BearingFault, rng: np.random.Generator) -> float:
+    """A ball defect's mean latitude off the rolling track (rad): the fault's, or when it is None drawn
+    uniformly over the sphere (``sin`` uniform in [-1, 1]) from a stream spawned from ``rng``."""
+    return fault.latitude if fault.latitude is not None else math.asin(rng.spawn(1)[0].uniform(-1.0, 1.0))
+
+
+def race_damage(machine: Machine, defects, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """The roughness (m) the ``defects`` add to the outer and inner race of each bearing, over one turn
+    (``(n_b, n_sf + 1)`` each, the last point repeating the first): for each defect of ``race_damage``
+    > 0, a race roughness of that rms and the bearing's correlation length (:func:`~datagen.sim.bearing.race_surface`),
+    drawn from a stream spawned from ``rng`` (the other fault geometry stays as it is without damage)."""
+    names = list(machine.bearings)
+    tables = np.zeros((2, len(names), _SURFACE_POINTS + 1))
+    for f in defects:
+        if f.race_damage > 0.0:
+            i, b = names.index(f.bearing), machine.bearings[f.bearing]
+            stream = rng.spawn(1)[0]
+            for table, radius in zip(tables, (brg.outer_race_radius(b), brg.inner_race_radius(b))):
+                table[i, :-1] += brg.race_surface(stream, _SURFACE_POINTS, 2 * np.pi * radius, 0.0, 1,
+                                                  f.race_damage, b.surface.correlation_length)
+    tables[:, :, -1] = tables[:, :, 0]
+    return tables[0], tables[1]
+
+
 def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, healthy, step_angle, t0, refine_depth,
                  rng_slip, rng_geometry, rng_phase, rng_surface) -> tuple[ForceModel, list]:
     """Flat arrays of the bearing and mesh force model, in the mirrored bearing frames, with kinematics
@@ -364,6 +388,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
                                      K=hertz[f.bearing]).ball_loads.max() / hertz[f.bearing]) ** (2 / 3) for f in defects]
     races = [1 if _DEFECT_KIND[f.type] == 1 else 0 for f in defects]  # a ball defect's reach: as on the outer race
     profiles = [brg.defect_profile(f, machine.bearings[f.bearing], rng_geometry) for f in defects]
+    damage_outer, damage_inner = race_damage(machine, defects, rng_geometry)
     d_table = np.zeros((len(defects), max((len(p.depth) for p in profiles), default=2)))
     d_pos0, d_rate = np.zeros(len(defects)), np.zeros(len(defects))
     # a race defect of no stated width spans the contact (a ball's diameter is wider than any contact)
@@ -371,7 +396,7 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
                        else machine.bearings[f.bearing].ball_diameter for f in defects])
     reach = np.array([0.5 * w + 2 * math.sqrt(ellipse[names.index(f.bearing), r, 0] * dl)
                       for f, w, r, dl in zip(defects, widths, races, approach)])
-    wander_std, wander_tau, wandering = [], [], []
+    wander_std, wander_tau, wandering, latitude = [], [], [], []
     for k, (f, prof) in enumerate(zip(defects, profiles)):
         i, b = names.index(f.bearing), machine.bearings[f.bearing]
         kind = _DEFECT_KIND[f.type]
@@ -381,13 +406,15 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
             d_pos0[k], d_rate[k] = rng_phase.uniform(0, 2 * np.pi), brg.spin_ratio(b) * ratios[b.shaft]
             spin = d_rate[k] * speed
             wander_std += [f.axis_wander * b.ball_diameter / 2] * 2
+            latitude += [mean_latitude(f, rng_geometry) * b.ball_diameter / 2] * 2
             wander_tau += [_WANDER_TURNS * 2 * np.pi / spin] * 2
             wandering.append(k)
         else:
             d_pos0[k] = load_angle[i] + f.angle - prof.extent / 2
             d_rate[k] = ratios[b.shaft] if kind == 1 else 0.0
-    offset = DefectLatitude(len(defects), wandering, OnClock(OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry),
-                                                            PROCESS_CLOCK, t0) if wander_std else None)
+    offset = DefectLatitude(len(defects), wandering, np.array(latitude),
+                            OnClock(OrnsteinUhlenbeck(wander_std, wander_tau, h, rng_geometry), PROCESS_CLOCK, t0)
+                            if wander_std else None)
     # a ball's spin slips too: its strikes, half a spin turn apart, jitter by spin_slip, cumulatively
     kinds = np.array([_DEFECT_KIND[f.type] for f in defects], dtype=np.int64)
     spin = OnClock(RandomWalk([cage_wander_step(f.spin_slip, 2, r * speed, h) if k == 2 else 0.0
@@ -415,6 +442,8 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
         ball_off=ball_off, ball_cos=np.cos(ball_off), ball_sin=np.sin(ball_off), ball_gap=ball_gap,
         surf_outer=surf_outer, surf_inner=surf_inner,
         surf_max=np.abs(surf_outer).max(axis=1) + np.abs(surf_inner).max(axis=1) if n_b else np.zeros(0),
+        damage_outer=damage_outer, damage_inner=damage_inner,
+        damage_max=np.abs(damage_outer).max(axis=1) + np.abs(damage_inner).max(axis=1) if n_b else np.zeros(0),
         cage0=cage0, cage_rate=cage_rate, ring_rate=np.array([ratios[b.shaft] for b in bearings]),
         d_bearing=as_int(faulty_b), d_kind=kinds,
         d_first=as_int([f.row * machine.bearings[f.bearing].n_balls for f in defects]),
@@ -432,16 +461,17 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
 class DefectLatitude:
     """Per block, each defect's centre off the contact track (m), at the outer and the inner race: 0
     for race defects; for a ball defect (indices ``wandering``) its latitude wandering as the spin
-    axis does (:class:`~datagen.sim.excitation.OrnsteinUhlenbeck`, two channels per ball defect: a
-    separate draw per race, so strikes on the two races come and go independently)."""
+    axis does about its ``mean`` (m, per channel) (:class:`~datagen.sim.excitation.OrnsteinUhlenbeck`,
+    two channels per ball defect: a separate draw per race, so strikes on the two races come and go
+    independently)."""
 
-    def __init__(self, n_defects: int, wandering: list, latitude):
-        self.n, self.wandering, self.latitude = n_defects, wandering, latitude
+    def __init__(self, n_defects: int, wandering: list, mean: np.ndarray, wander):
+        self.n, self.wandering, self.mean, self.wander = n_defects, wandering, mean, wander
 
     def block(self, t: np.ndarray) -> np.ndarray:
         out = np.zeros((len(t), self.n, 2))
         if self.wandering:
-            out[:, self.wandering] = self.latitude.block(t).reshape(len(t), len(self.wandering), 2)
+            out[:, self.wandering] = (self.wander.block(t) + self.mean).reshape(len(t), len(self.wandering), 2)
         return out
 
 
@@ -517,7 +547,7 @@ def labels(machine: Machine, scenario: Scenario) -> dict:
         extended = f.extent == "extended"
         out.update(fault_type=f.type, fault_component=f"{f.bearing}/row{f.row}" + (f"/ball{f.ball}" if f.type == "bearing_ball" else ""),
                    fault_extent=f.extent, fault_depth_mm=f.depth * 1e3,
-                   fault_size_mm=(f.arc * brg.outer_race_radius(b) if extended else f.size) * 1e3,
+                   fault_size_mm=(f.arc * brg.defect_surface(f.type, b)[0] if extended else f.size) * 1e3,
                    fault_severity=f.arc / (2 * np.pi) if extended else min(f.size / b.ball_diameter, 1.0))
     else:
         size = f.crack_depth if f.type == "gear_crack" and f.crack_depth is not None else (

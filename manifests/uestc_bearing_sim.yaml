@@ -38,8 +38,10 @@ classes:
   # beyond. With no load the zone is narrow and about half of the positions never meet a ball
   # (min_fault_visibility drops them), hence the larger count: about 75 are written
   - {name: outer_race, count: 140, type: bearing_outer_race, bearing: test, size_mm: {uniform: [0.4, 0.8]}, depth_mm: {uniform: [0.5, 1.0]}, angle_deg: {uniform: [-120, 120]}}
-  # pit 3 mm in diameter x 5 mm deep on one ball
-  - {name: ball, type: bearing_ball, bearing: test, size_mm: {uniform: [1.0, 3.0]}, depth_mm: {uniform: [1.0, 4.5]}, spin_slip: {uniform: [0.03, 0.3]}}   # 5 mm stated; the validator bounds it below the ball radius
+  # pit 3 mm in diameter x 5 mm deep on one ball, anywhere on it relative to the spin axis (the default
+  # latitude: drawn over the sphere, so it meets the races in a minority of recordings), its debris
+  # roughening both races (race_damage_um: a broadband rise, as the measured ball fault's)
+  - {name: ball, type: bearing_ball, bearing: test, size_mm: {uniform: [1.0, 3.0]}, depth_mm: {uniform: [1.0, 4.5]}, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.015, 0.1]}}   # 5 mm stated; the validator bounds it below the ball radius
 
 operating_conditions:
   speed_hz: {uniform: [13.0, 25.5]}     # 800-1400 rpm motor speed, the 1X 0-8 % above it
@@ -57,7 +59,7 @@ randomize:
   bearings.*.pedestal.resonator_frequency: {uniform: ["2 kHz", "9.5 kHz"]}
   bearings.*.pedestal.resonator_damping_ratio: {uniform: [0.02, 0.1]}
   bearings.*.pedestal.stiffness: {relative: 0.5}
-  bearings.*.radial_clearance: {uniform: ["0 um", "15 um"]}   # insert bearings on a set-screw fit
+  bearings.*.radial_clearance: {uniform: ["-1 um", "5 um"]}   # insert bearings on a set-screw fit, little play left
   bearings.*.slip: {uniform: [0.005, 0.02]}
   bearings.*.cage_slip: {uniform: [0.005, 0.02]}
   bearings.*.surface.roughness: {log_uniform: ["0.0003 um", "0.003 um"]}

@@ -65,6 +65,17 @@ def test_spectral_flatness_of_noise_and_tone():
         spectral_flatness(tone(100.0), FS, band=(100.0, 105.0))
 
 
+def test_high_band_kurtosis_sees_impacts_not_the_low_band():
+    """Gaussian vibration has kurtosis 3 in the demodulation band; a struck 6 kHz resonance far above
+    it; a 50 Hz tone with the same noise is still 3 there (the tone alone would be 1.5 overall)."""
+    rng = np.random.default_rng(3)
+    noise = rng.normal(size=N)
+    assert recording_statistics(noise, FS)["kurtosis_high"] == pytest.approx(3.0, abs=0.15)
+    assert recording_statistics(impacts(40.0, noise=0.01), FS)["kurtosis_high"] > 30
+    assert recording_statistics(100 * tone(50.0) + noise, FS)["kurtosis_high"] == pytest.approx(3.0, abs=0.15)
+    assert "kurtosis_high" not in recording_statistics(noise, 4e3)  # no demodulation band below 4.44 kHz
+
+
 def test_band_shares_of_a_tone():
     shares = band_shares(tone(7e3), FS)
     assert shares.sum() == pytest.approx(1.0) and shares[2] > 0.999

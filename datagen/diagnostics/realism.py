@@ -4,7 +4,8 @@ measured datasets class by class.
 Per recording (:func:`recording_statistics`): RMS, crest factor and Pearson kurtosis (from
 :mod:`datagen.diagnostics.stats`), the shares of the power below :math:`\min(20\,\mathrm{kHz}, f_s/2)`
 in the bands 0-1, 1-5, 5-10 and 10-20 kHz (:func:`band_shares`), the spectral flatness of the Welch
-PSD (:func:`spectral_flatness`) and the prominence of the squared-envelope lines at BPFO, BPFI and
+PSD (:func:`spectral_flatness`), the kurtosis in the demodulation band (where bearing impacts ring:
+3 for Gaussian vibration, above it for impacts) and the prominence of the squared-envelope lines at BPFO, BPFI and
 2 BSF (:func:`line_prominence`). Per class (:func:`class_summary`): min, median and max of each
 statistic over the recordings, and the RMS relative to the healthy class's median RMS. Between two
 datasets (:func:`compare`): both ranges and whether the simulated median lies inside the measured
@@ -19,7 +20,7 @@ import pandas as pd
 from scipy.signal import welch
 
 from ..sim.scenario import FAULT_TYPES
-from .bearing import bearing_frequencies, envelope_spectrum
+from .bearing import bandpass, bearing_frequencies, envelope_spectrum
 from .stats import crest_factor, kurtosis, rms
 
 __all__ = ["BANDS_HZ", "LINES", "Line", "BearingGeometry", "welch_psd", "band_shares", "spectral_flatness",
@@ -361,7 +362,8 @@ def recording_statistics(x, fs, lines=None):
     -------
     dict[str, float]
         ``rms``, ``crest_factor``, ``kurtosis``, ``band_<lo>-<hi>kHz`` per band of
-        :data:`BANDS_HZ` (:func:`band_shares`), ``flatness`` (:func:`spectral_flatness`) and
+        :data:`BANDS_HZ` (:func:`band_shares`), ``flatness`` (:func:`spectral_flatness`),
+        ``kurtosis_high`` (of `x` band-passed to :func:`envelope_band`, when ``fs`` allows it) and
         ``prominence_<name>`` per line (:func:`line_prominence` on the squared-envelope spectrum
         in :func:`envelope_band`).
 
@@ -383,6 +385,8 @@ def recording_statistics(x, fs, lines=None):
     shares = band_shares(x, fs).tolist()
     out |= {f"band_{lo / 1e3:g}-{hi / 1e3:g}kHz": share for (lo, hi), share in zip(BANDS_HZ, shares)}
     out["flatness"] = spectral_flatness(x, fs)
+    if fs > ENVELOPE_LOW_HZ / ENVELOPE_HIGH_FRACTION and len(x) > 64:  # room for the band-pass's edges
+        out["kurtosis_high"] = float(kurtosis(bandpass(x, fs, envelope_band(fs))))
     if lines:
         freqs, ses = envelope_spectrum(x, fs, envelope_band(fs))
         out |= {f"prominence_{name}": line_prominence(freqs, ses, f0).prominence for name, f0 in lines.items()}

@@ -1,10 +1,12 @@
 """The measurement chain against closed forms: decimation keeps in-band tones exactly (amplitude and
 phase) and rejects the band above the output Nyquist frequency; tacho edges fall at the revolutions."""
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy import signal
 
-from datagen.machines.schema import HousingModes, Sensor, TransferPath
+from datagen.machines.schema import HousingModes, PathMode, Sensor, TransferPath
 from datagen.sim.sensors import Decimator, PathFilter, _biquad, acquire, antialias_filter, tacho_pulses
 
 FS_OUT, Q = 48e3, 4
@@ -121,6 +123,26 @@ def test_path_mode_closed_form():
     expected = np.abs(1 - g * r**2 / (1 - r**2 + 2j * zeta * r))
     assert np.allclose(_response(path, fs, freqs), expected, rtol=0.01)
     assert expected[2] > 9 and expected[0] == pytest.approx(1.0, abs=0.01)
+
+
+def test_fixed_path_modes_closed_form_and_the_draws_untouched():
+    """Fixed modes add ``p R(i w)`` each, along the sensor axis, after the drawn ones: the drawn modes
+    are those of the same seed without them, and the cross-axis motion does not reach a fixed mode."""
+    fs = 192e3
+    fixed = (PathMode(2000.0, 0.04, 0.5), PathMode(6000.0, 0.02, 1.5))
+    path = PathFilter(Sensor("de.pedestal", path=TransferPath(modes=fixed)), fs, np.random.default_rng(0))
+    freqs = np.array([100.0, 2000.0, 4000.0, 6000.0, 20000.0])
+    h = 1 + sum(m.participation * -(freqs / m.frequency) ** 2
+                / (1 - (freqs / m.frequency) ** 2 + 2j * m.damping_ratio * freqs / m.frequency) for m in fixed)
+    assert np.allclose(_response(path, fs, freqs), np.abs(h), rtol=0.02)  # 1.5 % at the antiresonance (warping)
+    x = np.sin(2 * np.pi * 2000.0 * np.arange(2**14) / fs)
+    fresh = PathFilter(Sensor("de.pedestal", path=TransferPath(modes=fixed)), fs, np.random.default_rng(0))
+    assert np.max(np.abs(fresh(np.zeros_like(x), x))) == 0.0
+    drawn = TransferPath(n_modes=5, f_min=1e3, f_max=9e3, cross_coupling=0.5)
+    a = PathFilter(Sensor("de.pedestal", path=drawn), fs, np.random.default_rng(3))
+    b = PathFilter(Sensor("de.pedestal", path=dataclasses.replace(drawn, modes=fixed)), fs, np.random.default_rng(3))
+    assert np.array_equal(b.freqs, np.append(a.freqs, [2000.0, 6000.0]))
+    assert np.array_equal(b.shares[:5], a.shares) and np.array_equal(b.angles[:5], a.angles)
 
 
 def test_mount_resonance_closed_form():

@@ -25,6 +25,7 @@ from .schema import (
     Material,
     Motor,
     Operating,
+    PathMode,
     Pedestal,
     Rotor,
     Sensor,
@@ -96,6 +97,11 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "mass_spread": ("dimensionless", NON_NEGATIVE),
         "damping_ratio": ("dimensionless", _Rule(lambda v: 0 < v < 1, "must be in (0, 1)")),
         "damping_spread": ("dimensionless", NON_NEGATIVE),
+    },
+    PathMode: {
+        "frequency": ("frequency", POSITIVE),
+        "damping_ratio": ("dimensionless", _Rule(lambda v: 0 < v < 1, "must be in (0, 1)")),
+        "participation": ("dimensionless", NON_NEGATIVE),
     },
     Motor: {
         "line_frequency": ("frequency", POSITIVE),

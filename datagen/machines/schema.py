@@ -175,11 +175,22 @@ class HousingModes:
 
 
 @dataclass(frozen=True)
+class PathMode:
+    """A fixed structural mode of a transfer path (fitted by ``datagen calibrate``), driven along the
+    sensor's axis: it adds ``participation x`` the relative motion of an oscillator at ``frequency``."""
+
+    frequency: float  # Hz
+    damping_ratio: float = 0.03
+    participation: float = 1.0  # the accelerance above the mode rises by this much
+
+
+@dataclass(frozen=True)
 class TransferPath:
     """Structural modes between the node and the accelerometer, drawn per recording from these ranges:
     ``n_modes`` frequencies log-uniform in ``[f_min, f_max]``, damping ratios log-normal about
     ``damping_ratio``, participations log-normal (``participation_spread``) adding up to ``gain``,
-    each mode driven along a direction up to ``cross_coupling`` x 90 deg off the sensor's axis."""
+    each mode driven along a direction up to ``cross_coupling`` x 90 deg off the sensor's axis; and
+    besides them the fixed ``modes`` (the same in every recording)."""
 
     n_modes: int = 0
     f_min: float = 1e3  # Hz
@@ -190,6 +201,7 @@ class TransferPath:
     gain: float = 1.0  # sum of the participations: the sensor's accelerance above the modes is 1 + gain
     cross_coupling: float = 0.0  # modes lean off the sensor axis by up to this fraction of 90 deg
     housing: HousingModes = field(default_factory=HousingModes)
+    modes: tuple[PathMode, ...] = ()  # fixed modes, in addition to the n_modes drawn
 
 
 @dataclass(frozen=True)

@@ -86,7 +86,9 @@ class PathFilter:
     model gives accelerations; ``s^2 F`` through ``1 / (m_j (s^2 + ...))`` is the same filter, proper).
     The mounting is a base-excited oscillator, ``H_mount(s) = (2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``.
     Modes are drawn per recording from the sensor's :class:`~datagen.machines.schema.TransferPath`
-    ranges with ``rng``, below ``0.45 fs``. Each biquad is the bilinear transform pre-warped at its own
+    ranges with ``rng``, below ``0.45 fs``. The path's fixed ``modes``
+    (:class:`~datagen.machines.schema.PathMode`, e.g. fitted by ``datagen calibrate``) follow, each
+    along the sensor axis (``b_k = 0``) with its own participation. Each biquad is the bilinear transform pre-warped at its own
     frequency. The path is taken as light: it does not load the node (no reaction on the model)."""
 
     def __init__(self, sensor, fs: float, rng: np.random.Generator):
@@ -111,6 +113,19 @@ class PathFilter:
         if sensor.mount_frequency is not None and sensor.mount_frequency < 0.45 * fs:
             self.mount = _biquad(sensor.mount_frequency, sensor.mount_damping_ratio, fs)[None]
             self.mount_zi = np.zeros((1, 2))
+        self._add_fixed_modes(path.modes, fs)
+
+    def _add_fixed_modes(self, modes, fs: float) -> None:
+        """Append the fixed ``modes`` to the drawn ones (after every draw: ``rng`` is not touched)."""
+        if not modes:
+            return
+        freqs, zetas = [m.frequency for m in modes], [m.damping_ratio for m in modes]
+        self.freqs, self.zetas = np.append(self.freqs, freqs), np.append(self.zetas, zetas)
+        self.shares = np.append(self.shares, [m.participation for m in modes])
+        self.angles = np.append(self.angles, np.zeros(len(modes)))
+        fixed = np.array([_biquad(f, z, fs, "relative") for f, z in zip(freqs, zetas)]).reshape(-1, 6)
+        self.modes = np.concatenate([self.modes, fixed])
+        self.zi = np.zeros((len(self.freqs), 2))
 
     def __call__(self, x: np.ndarray, cross: np.ndarray, support: np.ndarray | None = None,
                  support_cross: np.ndarray | None = None) -> np.ndarray:
@@ -202,8 +217,11 @@ def acquire(y: np.ndarray, sensor, fs: float, rng: np.random.Generator) -> np.nd
     return y
 
 
+COLOURED_F_MIN = 10.0  # Hz, below it coloured noise is flat
+
+
 def coloured_noise(rng: np.random.Generator, n: int, fs: float, rms: float, exponent: float,
-                   f_min: float = 10.0) -> np.ndarray:
+                   f_min: float = COLOURED_F_MIN) -> np.ndarray:
     """Gaussian noise of standard deviation ``rms`` whose PSD falls as ``1 / f^exponent`` (0 white,
     1 pink, 2 brown), flat below ``f_min``; shaped in the frequency domain (Timmer & Koenig 1995)."""
     if rms == 0.0 or n == 0:

@@ -18,6 +18,7 @@ from datagen.machines.load import (
     machine_from_dict,
 )
 from datagen.machines.schema import machine_to_dict
+from datagen.machines.write import machine_yaml
 from datagen.units import parse_quantity
 
 
@@ -260,6 +261,31 @@ def test_machine_to_dict_round_trips_through_json():
         assert json.loads(json.dumps(d)) == d
         assert d["bearings"][next(iter(m.bearings))]["ball_diameter"] == next(iter(m.bearings.values())).ball_diameter
         assert machine_from_dict(json.loads(json.dumps(d))) == m
+
+
+def test_a_fixed_path_mode_lies_below_the_output_nyquist_frequency():
+    d = machine_to_dict(load_machine())
+    d["sensors"]["casing_x"]["path"]["modes"] = [{"frequency": 30e3, "damping_ratio": 0.02, "participation": 1.0}]
+    with pytest.raises(MachineError, match="sensors.casing_x.path.modes.0.frequency: 30000 Hz must lie below the "
+                                           "output Nyquist frequency"):
+        machine_from_dict(d)
+
+
+@pytest.mark.parametrize("name", list_presets())
+def test_a_written_machine_loads_back_the_same_with_its_sources(name, tmp_path):
+    d = machine_to_dict(load_machine(name))
+    sensor = next(iter(d["sensors"]))
+    d["sensors"][sensor]["path"]["modes"] = [{"frequency": 2e3, "damping_ratio": 0.02, "participation": 0.5}]
+    machine = machine_from_dict(d)
+    sources = {path: source for path, _, unit, source in describe_machine(name) if unit}  # quantities
+    sources[f"sensors.{sensor}.path.modes.0.frequency"] = "fitted"
+    path = tmp_path / "m.yaml"
+    path.write_text(machine_yaml(machine, sources, "a machine\nwritten back"))
+    assert path.read_text().startswith("# a machine\n# written back\n")
+    assert load_machine(str(path)) == machine
+    again = {p: source for p, _, _, source in describe_machine(str(path))}
+    assert [p for p, s in sources.items() if s and again[p] != s] == []
+    assert again[f"sensors.{sensor}.path.modes.0.damping_ratio"] == "schema default"
 
 
 def test_machine_from_dict_validates():

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -183,6 +184,38 @@ def build_parser() -> argparse.ArgumentParser:
                       help="contact angle, degrees (default: %(default)s)")
     real.set_defaults(command=_realism)
 
+    cal = commands.add_parser(
+        "calibrate", help="fit a machine to healthy recordings of it: transfer path, background, speed",
+        description="Fit a machine to measured recordings (a dataset in the shard schema, e.g. from datagen "
+        "import; by default its recordings labelled healthy): the shaft speed of each (--set, a measured tacho, "
+        "or the spectrum around the nominal speed), the transfer path's modes (frequency, damping, participation) "
+        "and each recording's background (coloured level and exponent, sensor floor, structure excitation) "
+        "from the PSDs, the line frequency and its harmonics, the 1X and 2X lines (unbalance, misalignment). "
+        "Writes the machine (every fitted value with its source) and optionally a manifest of fault data for it "
+        "whose randomization covers the recordings' spread with --margin (docs/calibrate.md).",
+        epilog="exit codes: 0 written, 1 cannot write, 2 bad input (no dataset, no healthy recording, an unknown "
+        "--set key, an output that cannot be written); nothing is written then.\n\nexample:\n"
+        "  datagen calibrate datasets/measured --machine uestc_rig --set sensors.accel.sensitivity=10.22mV/g \\\n"
+        "      --out my_machine.yaml --manifest-out my_faults.yaml --report calibration",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    cal.add_argument("measured", metavar="MEASURED", help="dataset folder or URL of the measured recordings")
+    cal.add_argument("--machine", required=True, metavar="PRESET_OR_FILE", help="the machine to start from")
+    cal.add_argument("--set", dest="settings", action="append", type=_key_value, default=[], metavar="KEY=VALUE",
+                     help="a known machine value by its dotted path (bearing geometry, operating.speed_hz: then "
+                          "not fitted); repeatable")
+    cal.add_argument("--out", type=Path, required=True, metavar="FILE.yaml", help="the calibrated machine")
+    cal.add_argument("--manifest-out", type=Path, metavar="FILE.yaml", help="also a manifest of fault data for it")
+    cal.add_argument("--report", type=Path, metavar="DIR",
+                     help="also DIR/psd.png (measured against simulated healthy), DIR/residuals.json, DIR/calibration.md")
+    cal.add_argument("--unlabelled", action="store_true", help="calibrate from every recording, not only healthy ones")
+    cal.add_argument("--margin", type=float, default=0.1, metavar="M",
+                     help="randomization ranges widened by this fraction (default: %(default)s)")
+    cal.add_argument("--max-modes", type=_positive_int, default=12, metavar="N",
+                     help="most transfer-path modes fitted (default: %(default)s)")
+    cal.add_argument("--jobs", type=_positive_int, metavar="N", help="parallel simulations (default: all cores)")
+    cal.add_argument("--seed", type=_non_negative_int, default=0, metavar="N", help="simulation seed (default: 0)")
+    cal.set_defaults(command=_calibrate)
+
     imp = commands.add_parser(
         "import", help="convert measured recordings (CSV, .mat, WAV, .npy/.npz) into a dataset",
         description="Convert measured recordings, one file per recording, into the shard schema and layout of a "
@@ -239,6 +272,53 @@ def _import(args: argparse.Namespace) -> int:
           + ", ".join(f"{k} {v}" for k, v in s["splits"].items()) + f"; labels {', '.join(s['label_names'])}"
           + (f"; listing columns kept as metadata: {', '.join(s['metadata_columns'])}" if s["metadata_columns"] else ""))
     return 0
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    import datetime
+    import statistics
+
+    from .calibrate.outputs import line_noise, write_outputs
+    from .calibrate.pipeline import calibrate
+    from .calibrate.report import write_report
+
+    for path, option in ((args.out, "--out"), (args.manifest_out, "--manifest-out")):
+        if path is not None:
+            _check_output_file(path, option, {".yaml", ".yml"})
+            _check_writable(path.parent, option)
+    if args.report is not None:
+        if args.report.exists() and not args.report.is_dir():
+            raise ValueError(f"--report {args.report}: a file, not a folder")
+        _check_writable(args.report if args.report.is_dir() else args.report.parent, "--report")
+    if not args.margin >= 0:
+        raise ValueError(f"--margin: must be >= 0, got {args.margin:g}")
+    fault, overrides = _split_settings(args.settings)
+    if fault:
+        raise ValueError(f"--set fault.{next(iter(fault))}: calibration fits a machine; it takes no fault fields")
+    c = calibrate(args.measured, args.machine, overrides, args.unlabelled, args.seed, args.jobs, args.max_modes)
+    date = datetime.datetime.now(datetime.timezone.utc).date().isoformat()
+    try:
+        machine = write_outputs(c, args.machine, str(args.measured), args.out, args.manifest_out, date, args.margin)
+        if args.report is not None:
+            res = write_report(c, machine, line_noise(c, args.margin), args.report, args.seed, args.jobs or 1)
+    except OSError as e:
+        print(f"datagen: cannot write: {e}", file=sys.stderr)
+        return 1
+    speeds = ", ".join(f"{r.speed_hz:.3g}" for r in c.recordings)
+    modes = ", ".join(f"{m.frequency:.0f} Hz ({100 * m.damping_ratio:.2g} %)" for m in c.joint.modes)
+    print(f"calibrated {c.machine.name} to {len(c.recordings)} recording(s) of {args.measured}: shaft speed {speeds} Hz "
+          f"(from the {', '.join(sorted({r.speed_from for r in c.recordings}))}); {len(c.joint.modes)} path mode(s) "
+          f"{modes}; coloured background {statistics.median(b.level for b in c.joint.backgrounds):.3g} m/s² rms; residual "
+          f"{c.joint.residual_db:.2f} dB rms" + (f" (simulated healthy: {res['simulated_rms_db']:.2f} dB)"
+                                                  if args.report is not None else ""))
+    written = [args.out, args.manifest_out, args.report]
+    print("wrote " + ", ".join(str(p) for p in written if p is not None))
+    return 0
+
+
+def _check_writable(folder: Path, option: str) -> None:
+    if not os.access(folder, os.W_OK):
+        raise ValueError(f"{option}: cannot write into {folder} (no permission)")
 
 
 def _build(args: argparse.Namespace) -> int:

@@ -15,13 +15,15 @@ LAYERS = [
     {"datagen.sim"},
     {"datagen.diagnostics", "datagen.io"},
     {"datagen.dataset", "datagen"},  # the package itself for __version__ and its lazy public names
-    {"datagen.plot", "datagen.report", "datagen.realism"},
+    {"datagen.plot", "datagen.report", "datagen.realism", "datagen.calibrate"},
     {"datagen.cli"},
     {"training"},
 ]
 # what reads input files (YAML, manifests, presets) stays out of the physics and of the plain rules
 READS_INPUTS = ("datagen.inputs", "datagen.machines.load", "datagen.dataset")
-PURE = ("datagen.sim", "datagen.fe", "datagen.machines.schema", "datagen.machines.rules", "datagen.units")
+PURE = ("datagen.sim", "datagen.fe", "datagen.machines.schema", "datagen.machines.rules", "datagen.units",
+        "datagen.calibrate.speed", "datagen.calibrate.spectrum", "datagen.calibrate.background",
+        "datagen.calibrate.path", "datagen.calibrate.ranges")
 
 
 def layer_of(module: str) -> int:

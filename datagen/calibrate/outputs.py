@@ -1,0 +1,214 @@
+"""What a :class:`~datagen.calibrate.pipeline.Calibration` is written as: the calibrated machine (every
+fitted value with a ``source:`` naming the fit), and a manifest of fault data for that machine whose
+randomization ranges cover the spread of the recordings with a margin."""
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..machines.load import describe_machine
+from ..machines.schema import PathMode
+from ..machines.write import machine_yaml
+from .pipeline import LINE_PROMINENCE, SHAFT_ORDERS, Calibration, commanded_speed, order_gain
+from .ranges import MARGIN, cover
+
+ORDER_PARAMETERS = {1: "unbalance", 2: "misalignment_force"}  # the machine's source of each shaft order
+NYQUIST_MARGIN = 0.98  # randomized mode frequencies stay below this fraction of fs_out / 2
+
+
+def _sig(v: float, digits: int = 4) -> float:
+    return float(f"{v:.{digits}g}")
+
+
+def fitted_values(c: Calibration) -> tuple[dict, dict]:
+    """Per fitted machine path, ``(calibrated value, per-recording values)``; and the shaft orders the
+    machine does not model that most recordings show, ``{order: their amplitudes}``."""
+    s, base = c.sensor, c.machine
+    n = len(c.recordings)
+    out = {}
+    for k, mode in enumerate(c.joint.modes):
+        for field in ("frequency", "damping_ratio", "participation"):
+            out[f"sensors.{s}.path.modes.{k}.{field}"] = (getattr(mode, field),
+                                                          [getattr(e.modes[k], field) for e in c.each])
+    out[f"sensors.{s}.noise_floor"] = (float(np.median([b.floor for b in c.joint.backgrounds])),
+                                       [b.floor for b in c.joint.backgrounds])
+    density = base.background.force_density * np.sqrt(c.joint.scales)
+    out["background.force_density"] = (float(np.median(density)), list(density))
+    speeds = [commanded_speed(base, r.speed_hz, r.load_nm) for r in c.recordings]
+    out["operating.speed_hz"] = (float(np.median(speeds)), speeds)
+    orders = {}
+    for j, order in enumerate(SHAFT_ORDERS):
+        measured = np.array([t.orders[0, j] for t in c.tones])
+        simulated = np.array([t.simulated_orders for t in c.tones])[:, :, j]
+        name = ORDER_PARAMETERS.get(order)
+        seen = np.array([t.orders[1, j] >= LINE_PROMINENCE for t in c.tones])
+        modelled = name is not None and np.all(simulated[:, 1] >= LINE_PROMINENCE)
+        if modelled and seen.any():  # a line lost in the floor only bounds the parameter: left as it is
+            factor = (measured / (simulated[:, 0] * order_gain(c, order)))[seen]
+            for shaft, spec in base.shafts.items():
+                nominal = getattr(spec, name)
+                if nominal > 0:
+                    out[f"shafts.{shaft}.{name}"] = (nominal * float(np.median(factor)), list(nominal * factor))
+        if not modelled and seen.sum() * 2 > n:
+            orders[order] = list(measured[seen])
+    return out, orders
+
+
+def calibrated_machine(c: Calibration, values: dict):
+    """The machine with the fitted values: the sensor's drawn path modes replaced by the fitted ones."""
+    s, base = c.sensor, c.machine
+    sensor = base.sensors[s]
+    modes = tuple(PathMode(_sig(m.frequency, 5), _sig(m.damping_ratio), _sig(m.participation))
+                  for m in c.joint.modes)
+    sensor = dataclasses.replace(sensor, noise_floor=_sig(values[f"sensors.{s}.noise_floor"][0]),
+                                 path=dataclasses.replace(sensor.path, n_modes=0, modes=modes))
+    shafts = {name: dataclasses.replace(shaft, **{field: _sig(values[f"shafts.{name}.{field}"][0])
+                                                  for field in ORDER_PARAMETERS.values()
+                                                  if f"shafts.{name}.{field}" in values})
+              for name, shaft in base.shafts.items()}
+    return dataclasses.replace(
+        base, shafts=shafts, sensors={**base.sensors, s: sensor},
+        background=dataclasses.replace(base.background, force_density=_sig(values["background.force_density"][0])),
+        operating=dataclasses.replace(base.operating, speed_hz=_sig(values["operating.speed_hz"][0], 6)))
+
+
+def machine_sources(c: Calibration, machine_name: str, values: dict, date: str) -> dict:
+    """The source of every value: the preset's, ``--set`` for the known facts, the fit for the fitted ones."""
+    n, r = len(c.recordings), c.joint.residual_db
+    rows = describe_machine(machine_name, {**c.overrides, "operating.fs_out": c.machine.operating.fs_out})
+    out = {path: source for path, _, _, source in rows}
+    for key, value in c.overrides.items():
+        out[key] = f"given: --set {key}={value} (datagen calibrate, {date})"
+    out["operating.fs_out"] = f"the recordings' sample rate (datagen calibrate, {date})"
+    fit = f"fitted to {n} recording{'s' * (n != 1)}, {date}, residual {r:.2f} dB"
+    how = {"path": "transfer-path modes fitted to the PSD", "noise_floor": "white floor of the PSD fit",
+           "force_density": "broadband level of the PSD fit (the structure's excitation scaled)",
+           "unbalance": "1X line over the simulated 1X", "misalignment_force": "2X line over the simulated 2X"}
+    for path in values:
+        if path.startswith("operating."):
+            continue
+        kind = "path" if ".path.modes." in path else path.rsplit(".", 1)[-1]
+        out[path] = f"{fit} ({how[kind]})"
+    froms = sorted({rec.speed_from for rec in c.recordings})
+    out["operating.speed_hz"] = (f"fitted to {n} recording{'s' * (n != 1)}, {date}: median shaft speed from the "
+                                 f"{' and '.join(froms)} (nominal {np.median([r.nominal_hz for r in c.recordings]):g} Hz)")
+    out[f"sensors.{c.sensor}.path.n_modes"] = f"{fit} (no drawn modes: the fitted modes replace them)"
+    return out
+
+
+def manifest(c: Calibration, values: dict, orders: dict, machine_path: Path, manifest_path: Path,
+             margin: float = MARGIN, samples_per_class: int = 20) -> dict:
+    """A manifest of healthy and fault recordings of the calibrated machine, its randomization covering
+    the recordings' spread (:func:`~datagen.calibrate.ranges.cover`)."""
+    fs = c.machine.operating.fs_out
+    s = c.sensor
+    randomize = {}
+    for path, (_, per) in values.items():
+        if path.startswith("operating."):
+            continue
+        field = path.rsplit(".", 1)[-1]
+        lo, hi = cover(per, margin)
+        if field == "frequency":
+            hi = min(hi, NYQUIST_MARGIN * fs / 2)
+        if field == "damping_ratio":
+            hi = min(hi, 0.5)
+        randomize[path] = {"uniform" if field == "frequency" else "log_uniform": [lo, hi]}
+    speeds = cover(values["operating.speed_hz"][1], margin)
+    lo_load, hi_load = cover([r.load_nm for r in c.recordings], margin, positive=False)
+    noise = {"coloured": {"level": {"log_uniform": list(cover([b.level for b in c.joint.backgrounds], margin))},
+                          "exponent": {"uniform": _clipped(cover([b.exponent for b in c.joint.backgrounds], margin,
+                                                                 positive=False), 0.0, 4.0)}}}
+    line = line_noise(c, margin)
+    if line:
+        noise["line"] = line
+    if orders:
+        amplitudes = [a for per in orders.values() for a in per]
+        noise["shaft_orders"] = {"orders": sorted(orders),
+                                 "amplitude": {"log_uniform": list(cover(amplitudes, margin))}}
+    shortest = min(len(r.x) / r.fs for r in c.recordings)
+    return {
+        "schema_version": 1,
+        "name": manifest_path.stem,
+        "description": f"{c.machine.name} calibrated to {len(c.recordings)} measured recording(s): healthy and "
+                       "fault classes, every fitted value randomized over the recordings' spread",
+        "seed": 0,
+        "output": f"datasets/{manifest_path.stem}",
+        "machine": {"preset": os.path.relpath(machine_path.resolve(), manifest_path.resolve().parent)},
+        "fidelity": "lpm",
+        "signal": {"duration_s": _sig(min(1.0, shortest), 3), "fs_out": fs, "sensors": [s]},
+        "samples_per_class": samples_per_class,
+        "classes": fault_classes(c.machine, s),
+        "operating_conditions": {"speed_hz": {"uniform": list(speeds)},
+                                 "load_nm": {"uniform": _clipped((lo_load, hi_load), 0.0, None)}},
+        "noise": noise,
+        "randomize": randomize,
+        "min_fault_visibility": 0.01,
+        "splits": {"fractions": {"train": 0.8, "validation": 0.2}},
+    }
+
+
+def fault_classes(machine, sensor: str) -> list[dict]:
+    """Healthy, and the faults the machine can show at the sensor: the three bearing faults of the
+    bearing under it (spalls of 5-25 % of its ball diameter), a tooth crack if it has gears."""
+    out = [{"name": "healthy", "type": "healthy"}]
+    bearing = machine.sensors[sensor].node.split(".")[0]
+    if bearing in machine.bearings:
+        d = machine.bearings[bearing].ball_diameter * 1e3
+        size = {"uniform": [_sig(0.05 * d, 3), _sig(0.25 * d, 3)]}
+        out += [{"name": name, "type": f"bearing_{name}", "bearing": bearing, "size_mm": size}
+                for name in ("inner_race", "outer_race", "ball")]
+    if machine.meshes:
+        out.append({"name": "tooth_crack", "type": "gear_crack", "severity": {"uniform": [0.2, 0.8]}})
+    return out
+
+
+def line_noise(c: Calibration, margin: float = MARGIN) -> dict | None:
+    """``noise.line``: the harmonics present in any recording, the fundamental's amplitude ``A`` of the
+    builder's model (harmonic ``k`` of peak ``A / k``) as the median of ``k A_k`` over the present ones."""
+    if c.line_frequency is None:
+        return None
+    amplitudes, top = [], 1
+    for t in c.tones:
+        amp, prom = t.line
+        present = np.flatnonzero(prom >= LINE_PROMINENCE)
+        if present.size:
+            top = max(top, int(present.max()) + 1)
+            amplitudes.append(float(np.median(amp[present] * (present + 1))))
+    if not amplitudes:
+        return None
+    return {"frequency_hz": c.line_frequency, "harmonics": top, "amplitude": {"log_uniform": list(cover(amplitudes, margin))}}
+
+
+def _clipped(bounds, lo, hi) -> list[float]:
+    a, b = bounds
+    a = max(a, lo)
+    b = b if hi is None else min(b, hi)
+    return [a, max(b, a + 1e-6)]
+
+
+def header(c: Calibration, measured: str, date: str) -> str:
+    n = len(c.recordings)
+    return (f"{c.machine.name} calibrated by `datagen calibrate` ({date}) to {n} recording(s) of {measured}:\n"
+            f"{len(c.joint.modes)} transfer-path mode(s) fitted to the PSDs in {c.band[0]:g}-{c.band[1]:g} Hz, "
+            f"residual {c.joint.residual_db:.2f} dB rms;\n"
+            "every fitted value says so in its source; the others are the starting machine's.")
+
+
+def write_outputs(c: Calibration, machine_name: str, measured: str, out: Path, manifest_out: Path | None,
+                  date: str, margin: float = MARGIN):
+    """Write the calibrated machine to ``out`` and, if given, the manifest to ``manifest_out``; returns
+    the calibrated machine."""
+    values, orders = fitted_values(c)
+    machine = calibrated_machine(c, values)
+    text = machine_yaml(machine, machine_sources(c, machine_name, values, date), header(c, measured, date))
+    out.write_text(text, encoding="utf-8")
+    if manifest_out is not None:
+        data = manifest(c, values, orders, out, manifest_out, margin)
+        comment = "".join(f"# {line}\n" for line in header(c, measured, date).splitlines())
+        manifest_out.write_text(comment + f"#   datagen build {manifest_out.name}\n"
+                                + yaml.safe_dump(data, sort_keys=False, width=110), encoding="utf-8")
+    return machine

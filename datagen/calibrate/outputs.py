@@ -167,8 +167,10 @@ def fault_classes(machine, sensor: str) -> list[dict]:
 
 
 def line_noise(c: Calibration, margin: float = MARGIN) -> dict | None:
-    """``noise.line``: the harmonics present in any recording, the fundamental's amplitude ``A`` of the
-    builder's model (harmonic ``k`` of peak ``A / k``) as the median of ``k A_k`` over the present ones."""
+    """``noise.line``: the harmonics present in any recording, and the fundamental's amplitude ``A`` of
+    the builder's model (harmonic ``k`` of peak ``A / k``): the fundamental's line where it stands
+    out, else the median of ``k A_k`` over the harmonics present (the motor's own pull at twice the
+    line frequency, which the machine models, also shows there)."""
     if c.line_frequency is None:
         return None
     amplitudes, top = [], 1
@@ -177,7 +179,7 @@ def line_noise(c: Calibration, margin: float = MARGIN) -> dict | None:
         present = np.flatnonzero(prom >= LINE_PROMINENCE)
         if present.size:
             top = max(top, int(present.max()) + 1)
-            amplitudes.append(float(np.median(amp[present] * (present + 1))))
+            amplitudes.append(float(amp[0] if present[0] == 0 else np.median(amp[present] * (present + 1))))
     if not amplitudes:
         return None
     return {"frequency_hz": c.line_frequency, "harmonics": top, "amplitude": {"log_uniform": list(cover(amplitudes, margin))}}

@@ -20,6 +20,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import least_squares
 from scipy.signal import find_peaks, peak_widths
+from threadpoolctl import threadpool_limits
 
 from ..machines.schema import PathMode
 from .background import Background, background_psd
@@ -32,6 +33,8 @@ ZETA = (0.003, 0.3)
 PARTICIPATION = (1e-4, 100.0)
 EXPONENT = (0.0, 4.0)
 LOSS_SCALE_DB = 1.0  # residuals beyond it weigh less (soft L1): a left-over line does not pull the fit
+TOLERANCE = 1e-6  # relative change of the cost and of the parameters at which a fit stops
+MAX_EVALUATIONS = 100  # a mode that finds no place to sit (it only wanders) is given up
 _PER_RECORDING = 4  # ln s, ln L, a, ln sigma
 
 
@@ -145,8 +148,13 @@ def fit_path(spectra, band, max_modes=MAX_MODES, min_prominence_db=MIN_PROMINENC
     idx = points - span.start
     data = np.array([10 * np.log10(smooth(s.measured[span])[idx]) for s in spectra])
     problem = _Problem(spectra, span, idx, data, (lo, hi))
+    with threadpool_limits(limits=1, user_api="blas"):  # small SVDs: threads only contend (10x slower on 2 cores)
+        return _greedy(problem, max_modes, min_prominence_db, start)
+
+
+def _greedy(problem, max_modes, min_prominence_db, start):
     if start is not None:
-        return problem.solve(list(start.modes), _start_rows(start, spectra))
+        return problem.solve(list(start.modes), _start_rows(start, problem.spectra))
     fit = problem.solve([], problem.initial_rows())
     while len(fit.modes) < max_modes:
         mode = problem.next_mode(fit, min_prominence_db)
@@ -227,6 +235,26 @@ class _Problem:
         high += [np.log(hi), np.log(ZETA[1]), np.log(PARTICIPATION[1])] * n_modes
         return np.array(low), np.array(high)
 
+    def jacobian(self, residual, x, high):
+        """Forward differences, the recordings' own parameters perturbed all at once (a residual depends
+        on its recording's four and on the modes): 5 + 3K evaluations instead of 1 + 4N + 3K."""
+        n, m = self.data.shape
+        r0 = residual(x)
+        h = np.sqrt(np.finfo(float).eps) * np.maximum(1.0, np.abs(x))
+        h = np.where(x + h > high, -h, h)
+        jac = np.zeros((n * m, len(x)))
+        rows = np.arange(n * m)
+        for j in range(_PER_RECORDING):
+            cols = _PER_RECORDING * np.arange(n) + j
+            step = np.zeros_like(x)
+            step[cols] = h[cols]
+            jac[rows, np.repeat(cols, m)] = (residual(x + step) - r0) / np.repeat(h[cols], m)
+        for col in range(_PER_RECORDING * n, len(x)):
+            step = np.zeros_like(x)
+            step[col] = h[col]
+            jac[:, col] = (residual(x + step) - r0) / h[col]
+        return jac
+
     def solve(self, modes, rows):
         x0 = self.pack(rows, modes)
         low, high = self.bounds(len(modes))
@@ -236,7 +264,9 @@ class _Problem:
             r, m = self.unpack(x)
             return (self.model_db(r, m) - self.data).ravel()
 
-        sol = least_squares(residual, x0, bounds=(low, high), loss="soft_l1", f_scale=LOSS_SCALE_DB, x_scale="jac")
+        sol = least_squares(residual, x0, jac=lambda x: self.jacobian(residual, x, high), bounds=(low, high),
+                            loss="soft_l1", f_scale=LOSS_SCALE_DB, x_scale="jac", ftol=TOLERANCE, xtol=TOLERANCE,
+                            max_nfev=MAX_EVALUATIONS)
         rows, modes = self.unpack(sol.x)
         rms = float(np.sqrt(np.mean(residual(sol.x) ** 2)))
         return PathFit(modes, np.array([s for s, _ in rows]), tuple(b for _, b in rows), rms)

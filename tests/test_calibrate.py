@@ -217,6 +217,7 @@ def only_faults(tmp):
     ("report_is_file", "--report"),
     ("fault_field", "--set fault.size: calibration fits a machine"),
     ("no_permission", "--out: cannot write into"),
+    ("no_excitation", "background.force_density: 0 in uestc_rig, and no race waviness, roughness or ball size spread"),
 ])
 def test_bad_input_is_one_line_exit_2_and_nothing_written(case, message, capsys, tmp_path, monkeypatch):
     (tmp_path / "notes.txt").write_text("mine")
@@ -238,6 +239,10 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(case, message, capsys,
         extra = ["--set", "fault.size=1mm"]
     elif case == "no_permission":
         monkeypatch.setattr(os, "access", lambda path, mode: False)
+    elif case == "no_excitation":
+        for key in ["background.force_density"] + [f"bearings.{b}.surface.{f}" for b in ("test", "support")
+                                                   for f in ("waviness", "roughness", "ball_size_spread")]:
+            extra += ["--set", f"{key}=0"]
     before = tree(tmp_path)
     code, stdout, err = run(capsys, "calibrate", data, *BASE, *extra, "--out", str(out), "--manifest-out",
                             str(tmp_path / "f.yaml"))

@@ -3,17 +3,16 @@ fitted value with a ``source:`` naming the fit), and a manifest of fault data fo
 randomization ranges cover the spread of the recordings with a margin."""
 from __future__ import annotations
 
-import dataclasses
 import os
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from ..machines.load import describe_machine
-from ..machines.schema import PathMode
+from ..machines.load import describe_machine, machine_from_dict
+from ..machines.schema import machine_to_dict
 from ..machines.write import machine_yaml
-from .pipeline import LINE_PROMINENCE, SHAFT_ORDERS, Calibration, commanded_speed, order_gain
+from .pipeline import LINE_PROMINENCE, SHAFT_ORDERS, Calibration, broadband_excitations, commanded_speed, order_gain
 from .ranges import MARGIN, cover
 
 ORDER_PARAMETERS = {1: "unbalance", 2: "misalignment_force"}  # the machine's source of each shaft order
@@ -25,8 +24,14 @@ def _sig(v: float, digits: int = 4) -> float:
 
 
 def fitted_values(c: Calibration) -> tuple[dict, dict]:
-    """Per fitted machine path, ``(calibrated value, per-recording values)``; and the shaft orders the
-    machine does not model that most recordings show, ``{order: their amplitudes}``."""
+    r"""Per fitted machine path, ``(calibrated value, per-recording values)``; and the shaft-order lines
+    most recordings show beyond what the machine makes, ``{order: their amplitudes}``.
+
+    A 1X (2X) line weaker than the simulated one lowers the shafts' unbalance (misalignment force)
+    by their amplitude ratio, the path's gain at the order included. A stronger one is not made up
+    by raising them (hundreds of newtons at 1X would change the bearings' operating point, and with
+    it the structure the path was fitted on): the machine keeps them and the manifest adds the rest,
+    :math:`\sqrt{A_{meas}^2 - A_{sim}^2}`, as a shaft-order tone."""
     s, base = c.sensor, c.machine
     n = len(c.recordings)
     out = {}
@@ -36,8 +41,9 @@ def fitted_values(c: Calibration) -> tuple[dict, dict]:
                                                           [getattr(e.modes[k], field) for e in c.each])
     out[f"sensors.{s}.noise_floor"] = (float(np.median([b.floor for b in c.joint.backgrounds])),
                                        [b.floor for b in c.joint.backgrounds])
-    density = base.background.force_density * np.sqrt(c.joint.scales)
-    out["background.force_density"] = (float(np.median(density)), list(density))
+    for path, nominal in broadband_excitations(base).items():
+        level = nominal * np.sqrt(c.joint.scales)
+        out[path] = (float(np.median(level)), list(level))
     speeds = [commanded_speed(base, r.speed_hz, r.load_nm) for r in c.recordings]
     out["operating.speed_hz"] = (float(np.median(speeds)), speeds)
     orders = {}
@@ -47,33 +53,34 @@ def fitted_values(c: Calibration) -> tuple[dict, dict]:
         name = ORDER_PARAMETERS.get(order)
         seen = np.array([t.orders[1, j] >= LINE_PROMINENCE for t in c.tones])
         modelled = name is not None and np.all(simulated[:, 1] >= LINE_PROMINENCE)
+        excess = measured
         if modelled and seen.any():  # a line lost in the floor only bounds the parameter: left as it is
-            factor = (measured / (simulated[:, 0] * order_gain(c, order)))[seen]
+            made = simulated[:, 0] * order_gain(c, order)
+            factor = np.minimum(measured / made, 1.0)[seen]
             for shaft, spec in base.shafts.items():
                 nominal = getattr(spec, name)
-                if nominal > 0:
+                if nominal > 0 and factor.min() < 1.0:
                     out[f"shafts.{shaft}.{name}"] = (nominal * float(np.median(factor)), list(nominal * factor))
-        if not modelled and seen.sum() * 2 > n:
-            orders[order] = list(measured[seen])
+            excess = np.sqrt(np.maximum(measured**2 - made**2, 0.0))
+        present = seen & (excess > 0.5 * measured)  # what the machine leaves out, an additive tone
+        if present.sum() * 2 > n:
+            orders[order] = list(excess[present])
     return out, orders
 
 
 def calibrated_machine(c: Calibration, values: dict):
-    """The machine with the fitted values: the sensor's drawn path modes replaced by the fitted ones."""
-    s, base = c.sensor, c.machine
-    sensor = base.sensors[s]
-    modes = tuple(PathMode(_sig(m.frequency, 5), _sig(m.damping_ratio), _sig(m.participation))
-                  for m in c.joint.modes)
-    sensor = dataclasses.replace(sensor, noise_floor=_sig(values[f"sensors.{s}.noise_floor"][0]),
-                                 path=dataclasses.replace(sensor.path, n_modes=0, modes=modes))
-    shafts = {name: dataclasses.replace(shaft, **{field: _sig(values[f"shafts.{name}.{field}"][0])
-                                                  for field in ORDER_PARAMETERS.values()
-                                                  if f"shafts.{name}.{field}" in values})
-              for name, shaft in base.shafts.items()}
-    return dataclasses.replace(
-        base, shafts=shafts, sensors={**base.sensors, s: sensor},
-        background=dataclasses.replace(base.background, force_density=_sig(values["background.force_density"][0])),
-        operating=dataclasses.replace(base.operating, speed_hz=_sig(values["operating.speed_hz"][0], 6)))
+    """The machine with the fitted values (rounded to 4 digits, frequencies and speed to 6): the sensor's
+    drawn path modes replaced by the fitted ones."""
+    tree = machine_to_dict(c.machine)
+    path = tree["sensors"][c.sensor]["path"]
+    path["n_modes"], path["modes"] = 0, [{} for _ in c.joint.modes]
+    for key, (value, _) in values.items():
+        *parents, leaf = key.split(".")
+        node = tree
+        for part in parents:
+            node = node[int(part)] if isinstance(node, list) else node[part]
+        node[leaf] = _sig(value, 6 if leaf in ("frequency", "speed_hz") else 4)
+    return machine_from_dict(tree)
 
 
 def machine_sources(c: Calibration, machine_name: str, values: dict, date: str) -> dict:
@@ -85,8 +92,9 @@ def machine_sources(c: Calibration, machine_name: str, values: dict, date: str) 
         out[key] = f"given: --set {key}={value} (datagen calibrate, {date})"
     out["operating.fs_out"] = f"the recordings' sample rate (datagen calibrate, {date})"
     fit = f"fitted to {n} recording{'s' * (n != 1)}, {date}, residual {r:.2f} dB"
+    broadband = "broadband level of the PSD fit: the structure's random excitations scaled together"
     how = {"path": "transfer-path modes fitted to the PSD", "noise_floor": "white floor of the PSD fit",
-           "force_density": "broadband level of the PSD fit (the structure's excitation scaled)",
+           "force_density": broadband, "waviness": broadband, "roughness": broadband, "ball_size_spread": broadband,
            "unbalance": "1X line over the simulated 1X", "misalignment_force": "2X line over the simulated 2X"}
     for path in values:
         if path.startswith("operating."):

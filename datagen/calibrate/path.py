@@ -4,13 +4,15 @@ simulated structure into the measured one, fitted together with each recording's
 The model of the PSD of recording :math:`i` (what :class:`datagen.sim.sensors.PathFilter` with fixed
 modes and the measurement chain make of the structure's motion):
 
-.. math:: P_i(f) = s_i\,G(f)\,S_i(f) + B_i(f), \qquad
+.. math:: P_i(f) = G(f)\,\bigl(s_i S_i(f) + D_i(f)\bigr) + B_i(f), \qquad
           G(f) = \Bigl|1 + \sum_k p_k R_k(f)\Bigr|^2, \quad
           R_k = \frac{-r_k^2}{1 - r_k^2 + 2 i \zeta_k r_k}, \; r_k = f / f_k
 
 :math:`S_i` is the PSD of the machine simulated healthy at the recording's speed with no path modes
-and no sensor noise, :math:`s_i` the scale of its excitation, :math:`B_i` the coloured background
-and sensor floor (:func:`~datagen.calibrate.background.background_psd`). The modes
+and no sensor noise, excited by its random sources only (background force, race surfaces),
+:math:`s_i` the scale of their power, :math:`D_i` what its periodic sources (unbalance,
+misalignment, motor) add to it, as the simulator makes it (not scaled), :math:`B_i` the coloured
+background and sensor floor (:func:`~datagen.calibrate.background.background_psd`). The modes
 :math:`(f_k, \zeta_k, p_k)` are shared by every recording (one machine), the rest is per recording.
 """
 from __future__ import annotations
@@ -27,14 +29,17 @@ from .background import Background, background_psd
 from .spectrum import SMOOTH_BINS, smooth
 
 MAX_MODES = 12
+MAX_TRIES = 3  # peaks whose mode does not help before the greedy search stops
 MIN_PROMINENCE_DB = 3.0  # a residual peak this prominent gets a mode
 POINT_SPACING = 0.003  # fit points at least this fraction of their frequency apart (and one bin)
 ZETA = (0.003, 0.3)
-PARTICIPATION = (1e-4, 100.0)
+PARTICIPATION = (1e-4, 10.0)  # one mode raises the accelerance above it by at most 20 log10(11) = 21 dB
 EXPONENT = (0.0, 4.0)
 LOSS_SCALE_DB = 1.0  # residuals beyond it weigh less (soft L1): a left-over line does not pull the fit
 TOLERANCE = 1e-6  # relative change of the cost and of the parameters at which a fit stops
 MAX_EVALUATIONS = 100  # a mode that finds no place to sit (it only wanders) is given up
+BACKGROUND_PENALTY = 30.0  # weight of the background's excess over the measured PSD (it only adds to it)
+BACKGROUND_SLACK_DB = 1.5  # an excess within the estimate's scatter costs nothing
 _PER_RECORDING = 4  # ln s, ln L, a, ln sigma
 
 
@@ -82,8 +87,10 @@ class Spectra(NamedTuple):
     measured: np.ndarray
     """Measured PSD, (m/s^2)^2/Hz."""
     structure: np.ndarray
-    """PSD of the simulated structure without path modes or sensor noise."""
+    """PSD of the simulated structure without path modes or sensor noise, its random sources only."""
     fs: float
+    periodic: np.ndarray | None = None
+    """What its periodic sources add (None: nothing)."""
 
 
 class PathFit(NamedTuple):
@@ -100,8 +107,9 @@ class PathFit(NamedTuple):
 
 
 def model_psd(spectra, modes, scale, background):
-    r""":math:`s\,G(f)\,S(f) + B(f)` on the bins of ``spectra`` (see the module)."""
-    return scale * path_gain(spectra.f, modes) * spectra.structure + background_psd(spectra.f, spectra.fs, background)
+    r""":math:`G(f)\,(s S(f) + D(f)) + B(f)` on the bins of ``spectra`` (see the module)."""
+    structure = scale * spectra.structure + (0.0 if spectra.periodic is None else spectra.periodic)
+    return path_gain(spectra.f, modes) * structure + background_psd(spectra.f, spectra.fs, background)
 
 
 def fit_path(spectra, band, max_modes=MAX_MODES, min_prominence_db=MIN_PROMINENCE_DB, start=None):
@@ -134,7 +142,12 @@ def fit_path(spectra, band, max_modes=MAX_MODES, min_prominence_db=MIN_PROMINENC
     residual becomes a mode, initialised from its frequency, its 3 dB width
     (:math:`\zeta = \Delta f / 2 f`) and its height :math:`h` (:math:`p = 2\zeta\sqrt{10^{h/10} - 1}`,
     the peak of :math:`G`), and everything is refitted (``scipy.optimize.least_squares``, soft-L1
-    loss, log parameters within bounds), until no peak stands out or ``max_modes`` is reached.
+    loss, log parameters within bounds); a mode that does not lower the rms residual by 1 % is
+    dropped and its peak not tried again; until no peak stands out, ``max_modes`` is reached or
+    :data:`MAX_TRIES` peaks failed. The background adds to the structure, so it may nowhere exceed
+    the measured PSD: its excess beyond :data:`BACKGROUND_SLACK_DB` is a residual too (weight
+    :data:`BACKGROUND_PENALTY`); without it a flat floor covering a structure with deep valleys is
+    a local minimum that no mode can leave.
     """
     spectra = list(spectra)
     if not spectra:
@@ -156,14 +169,16 @@ def _greedy(problem, max_modes, min_prominence_db, start):
     if start is not None:
         return problem.solve(list(start.modes), _start_rows(start, problem.spectra))
     fit = problem.solve([], problem.initial_rows())
-    while len(fit.modes) < max_modes:
-        mode = problem.next_mode(fit, min_prominence_db)
+    tried = []  # peaks whose mode did not lower the residual by 1 %: not tried again
+    while len(fit.modes) < max_modes and len(tried) < MAX_TRIES:
+        mode = problem.next_mode(fit, min_prominence_db, tried)
         if mode is None:
             break
         refit = problem.solve([*fit.modes, mode], problem.rows_of(fit))
-        if not refit.residual_db < 0.99 * fit.residual_db:
-            break
-        fit = refit
+        if refit.residual_db < 0.99 * fit.residual_db:
+            fit = refit
+        else:
+            tried.append(mode.frequency)
     return fit
 
 
@@ -190,12 +205,15 @@ class _Problem:
         self.f = spectra[0].f[span]
 
     def model_db(self, rows, modes):
+        """The modelled PSDs and their backgrounds alone at the fit points, dB (each ``(N, points)``)."""
         g = path_gain(self.f, modes)
-        out = np.empty_like(self.data)
+        out, background = np.empty_like(self.data), np.empty_like(self.data)
         for i, (s, (scale, b)) in enumerate(zip(self.spectra, rows)):
-            p = scale * g * s.structure[self.span] + background_psd(self.f, s.fs, b)
-            out[i] = 10 * np.log10(np.maximum(smooth(p)[self.idx], 1e-300))
-        return out
+            bg = background_psd(self.f, s.fs, b)
+            structure = scale * s.structure[self.span] + (0.0 if s.periodic is None else s.periodic[self.span])
+            out[i] = 10 * np.log10(np.maximum(smooth(g * structure + bg)[self.idx], 1e-300))
+            background[i] = 10 * np.log10(np.maximum(bg[self.idx], 1e-300))
+        return out, background
 
     def initial_rows(self):
         rows = []
@@ -238,8 +256,9 @@ class _Problem:
     def jacobian(self, residual, x, high):
         """Forward differences, the recordings' own parameters perturbed all at once (a residual depends
         on its recording's four and on the modes): 5 + 3K evaluations instead of 1 + 4N + 3K."""
-        n, m = self.data.shape
+        n = len(self.data)
         r0 = residual(x)
+        m = len(r0) // n  # residuals per recording
         h = np.sqrt(np.finfo(float).eps) * np.maximum(1.0, np.abs(x))
         h = np.where(x + h > high, -h, h)
         jac = np.zeros((n * m, len(x)))
@@ -260,22 +279,24 @@ class _Problem:
         low, high = self.bounds(len(modes))
         x0 = np.clip(x0, low + 1e-9, high - 1e-9)
 
-        def residual(x):
-            r, m = self.unpack(x)
-            return (self.model_db(r, m) - self.data).ravel()
+        def residual(x):  # per recording: the misfit, then the background's excess over the measurement
+            model, background = self.model_db(*self.unpack(x))
+            excess = np.maximum(background - self.data - BACKGROUND_SLACK_DB, 0.0)
+            return np.hstack([model - self.data, BACKGROUND_PENALTY * excess]).ravel()
 
         sol = least_squares(residual, x0, jac=lambda x: self.jacobian(residual, x, high), bounds=(low, high),
                             loss="soft_l1", f_scale=LOSS_SCALE_DB, x_scale="jac", ftol=TOLERANCE, xtol=TOLERANCE,
                             max_nfev=MAX_EVALUATIONS)
         rows, modes = self.unpack(sol.x)
-        rms = float(np.sqrt(np.mean(residual(sol.x) ** 2)))
+        rms = float(np.sqrt(np.mean((self.model_db(rows, modes)[0] - self.data) ** 2)))
         return PathFit(modes, np.array([s for s, _ in rows]), tuple(b for _, b in rows), rms)
 
-    def next_mode(self, fit, min_prominence_db):
-        """A mode at the most prominent peak of the mean residual (measured over model), or None."""
-        excess = np.mean(self.data - self.model_db(self.rows_of(fit), fit.modes), axis=0)
+    def next_mode(self, fit, min_prominence_db, tried=()):
+        """A mode at the most prominent peak of the mean residual (measured over model) away from the
+        modes and from the peaks ``tried``, or None."""
+        excess = np.mean(self.data - self.model_db(self.rows_of(fit), fit.modes)[0], axis=0)
         peaks, props = find_peaks(excess, prominence=min_prominence_db, width=1)
-        taken = [m.frequency for m in fit.modes]
+        taken = [m.frequency for m in fit.modes] + list(tried)
         f = self.f[self.idx]
         for j in np.argsort(props["prominences"])[::-1]:
             k = peaks[j]

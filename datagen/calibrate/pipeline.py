@@ -28,7 +28,8 @@ from .spectrum import psd, segment_length
 from .speed import speed_from_spectrum, speed_from_tacho
 
 FIT_LOW_HZ = 20.0  # lowest frequency fitted
-MAX_SIMULATED_S = 10.0  # the structure is simulated this long at most per recording
+MAX_SIMULATED_S = 5.0  # the structure is simulated this long at most per recording (twice: with and without
+# its periodic forces); 23 Welch segments at 2.4 Hz
 LINE_FREQUENCIES = (50.0, 60.0)
 MAX_HARMONICS = 10
 SHAFT_ORDERS = (1, 2, 3, 4, 5)
@@ -116,13 +117,31 @@ def read_measured(path, unlabelled: bool = False, speed_hz: float | None = None)
     return out
 
 
-def structure_machine(machine, sensor: str):
+def broadband_excitations(machine) -> dict[str, float]:
+    r"""The machine's random excitations, by path, that are not zero: the background force and each
+    bearing's race waviness, roughness and ball size spread. The structure's broadband response grows
+    with their squares together, so the fitted scale :math:`s` of its PSD multiplies each by
+    :math:`\sqrt{s}` (as long as the contacts respond about linearly to them)."""
+    out = {"background.force_density": machine.background.force_density}
+    for name, b in machine.bearings.items():
+        for field in ("waviness", "roughness", "ball_size_spread"):
+            out[f"bearings.{name}.surface.{field}"] = getattr(b.surface, field)
+    return {path: value for path, value in out.items() if value > 0}
+
+
+def structure_machine(machine, sensor: str, periodic: bool = True):
     """``machine`` with only ``sensor``, without its path modes, noise floor and quantisation: what
-    the fitted path and background act on."""
+    the fitted path and background act on; without ``periodic``, also without its periodic forces
+    (unbalance, misalignment, the motor's pull and torque ripple): the random excitations alone."""
     s = machine.sensors[sensor]
     quiet = dataclasses.replace(s, noise_floor=0.0, adc_bits=0,
                                 path=dataclasses.replace(s.path, n_modes=0, modes=()))
-    return dataclasses.replace(machine, sensors={sensor: quiet})
+    machine = dataclasses.replace(machine, sensors={sensor: quiet})
+    if periodic:
+        return machine
+    shafts = {k: dataclasses.replace(v, unbalance=0.0, misalignment_force=0.0) for k, v in machine.shafts.items()}
+    motor = machine.motor and dataclasses.replace(machine.motor, magnetic_pull=0.0, bar_pass_force=0.0, torque_ripple=0.0)
+    return dataclasses.replace(machine, shafts=shafts, motor=motor)
 
 
 def commanded_speed(machine, speed_hz: float, load_nm: float) -> float:
@@ -180,9 +199,10 @@ def calibrate(measured, machine: str, overrides: dict | None = None, unlabelled:
         base = load_machine(machine, overrides)
     except MachineError as e:
         raise ValueError(machine_error_line(e)) from None
-    if not base.background.force_density > 0:
-        raise ValueError(f"background.force_density: 0 in {machine}; the fit scales the structure's broadband "
-                         "excitation, so give a nominal value (e.g. --set background.force_density=0.001)")
+    if not broadband_excitations(base):
+        raise ValueError(f"background.force_density: 0 in {machine}, and no race waviness, roughness or ball size "
+                         "spread either; the fit scales the structure's random excitations, so give one a nominal "
+                         "value (e.g. --set background.force_density=0.001)")
     given_speed = base.operating.speed_hz if "operating.speed_hz" in overrides else None
     recordings = read_measured(measured, unlabelled, given_speed)
     fs = recordings[0].fs
@@ -191,13 +211,15 @@ def calibrate(measured, machine: str, overrides: dict | None = None, unlabelled:
                          f"at {fs:g} Hz")
     base = load_machine(machine, {**overrides, "operating.fs_out": fs})
     sensor = next(iter(base.sensors))
-    structure = structure_machine(base, sensor)
-    simulated = simulate_recordings(structure, recordings, seed, jobs or os.cpu_count() or 1)
+    jobs = jobs or os.cpu_count() or 1
+    simulated = simulate_recordings(structure_machine(base, sensor), recordings, seed, jobs)
+    random_only = simulate_recordings(structure_machine(base, sensor, periodic=False), recordings, seed, jobs)
     spectra = []
-    for r, y in zip(recordings, simulated):
+    for r, y, z in zip(recordings, simulated, random_only):
         n = segment_length(fs, min(len(r.x), len(y)))
         f, measured_psd = psd(r.x, fs, n)
-        spectra.append(Spectra(f, measured_psd, psd(y, fs, n)[1], fs))
+        full, random = psd(y, fs, n)[1], psd(z, fs, n)[1]
+        spectra.append(Spectra(f, measured_psd, random, fs, np.maximum(full - random, 0.0)))
     band = (FIT_LOW_HZ, Settings().passband * fs)
     kwargs = {} if max_modes is None else {"max_modes": max_modes}
     joint = fit_path(spectra, band, **kwargs)

@@ -77,8 +77,8 @@ def write_report(c: Calibration, machine, line: dict | None, out_dir, seed: int 
     lines += [f"| all (rms) | {per_band['fit_rms_db']:.2f} | {per_band['simulated_rms_db']:.2f} |", "",
               "![measured and simulated PSD](psd.png)"]
     (out / "calibration.md").write_text("\n".join(lines) + "\n")
-    _figure(f[inside], {k: v[inside] for k, v in med.items()}, np.median([s.structure for s in c.spectra], axis=0)[inside],
-            c, out / "psd.png")
+    structure = np.median([smooth(s.structure + s.periodic) for s in c.spectra], axis=0)
+    _figure(f[inside], {k: v[inside] for k, v in med.items()}, structure[inside], c, out / "psd.png")
     return per_band
 
 

@@ -71,7 +71,7 @@ def parts(data: Path, jobs: int) -> dict:
     def sim(*a, **k):
         t = time.perf_counter()
         out = real_sim(*a, **k)
-        times["simulate"] = time.perf_counter() - t
+        times["simulate"] = times.get("simulate", 0.0) + time.perf_counter() - t
         return out
 
     def fit(*a, **k):

@@ -23,7 +23,7 @@ from ..machines.load import MachineError, load_machine
 from ..sim.scenario import LoadProfile, Scenario, SpeedProfile
 from ..sim.simulate import Settings, simulate
 from .background import line_amplitudes
-from .path import PathFit, Spectra, fit_path, path_gain
+from .path import MAX_MODES, PathFit, Spectra, fit_path, path_gain
 from .spectrum import psd, segment_length
 from .speed import speed_from_spectrum, speed_from_tacho
 
@@ -171,11 +171,10 @@ def simulate_recordings(machine, recordings, seed: int, jobs: int) -> list[np.nd
     return Parallel(n_jobs=jobs, backend="loky")(delayed(simulate_healthy)(*t) for t in tasks)
 
 
-def _tones(x, fs, speed_hz, line_frequency):
-    harmonics = [k * line_frequency for k in range(1, MAX_HARMONICS + 1) if k * line_frequency < 0.45 * fs]
-    line = line_amplitudes(x, fs, harmonics)
-    orders = line_amplitudes(x, fs, [k * speed_hz for k in SHAFT_ORDERS])
-    return np.array([line.amplitude, line.prominence]), np.array([orders.amplitude, orders.prominence])
+def _amplitudes(x, fs, targets) -> np.ndarray:
+    """Rows amplitude and prominence of the lines at ``targets``."""
+    lines = line_amplitudes(x, fs, targets)
+    return np.array([lines.amplitude, lines.prominence])
 
 
 def line_frequency_of(recordings) -> float | None:
@@ -190,7 +189,7 @@ def line_frequency_of(recordings) -> float | None:
 
 
 def calibrate(measured, machine: str, overrides: dict | None = None, unlabelled: bool = False, seed: int = 0,
-              jobs: int | None = None, max_modes: int | None = None) -> Calibration:
+              jobs: int | None = None, max_modes: int = MAX_MODES) -> Calibration:
     """Calibrate ``machine`` (preset name or YAML file, with dotted ``overrides``: the known facts) to
     the recordings of the dataset ``measured``. Raises ValueError naming the problem (no dataset, no
     healthy recording, a bad override, a sample rate that contradicts the recordings')."""
@@ -221,16 +220,15 @@ def calibrate(measured, machine: str, overrides: dict | None = None, unlabelled:
         full, random = psd(y, fs, n)[1], psd(z, fs, n)[1]
         spectra.append(Spectra(f, measured_psd, random, fs, np.maximum(full - random, 0.0)))
     band = (FIT_LOW_HZ, Settings().passband * fs)
-    kwargs = {} if max_modes is None else {"max_modes": max_modes}
-    joint = fit_path(spectra, band, **kwargs)
+    joint = fit_path(spectra, band, max_modes)
     each = [joint] if len(spectra) == 1 else [
         fit_path([s], band, start=PathFit(joint.modes, joint.scales[i:i + 1], joint.backgrounds[i:i + 1], 0.0))
         for i, s in enumerate(spectra)]
     line = line_frequency_of(recordings)
-    tones = []
-    for r, y in zip(recordings, simulated):
-        line_rows, orders = _tones(r.x, fs, r.speed_hz, line or LINE_FREQUENCIES[0])
-        tones.append(Tones(line_rows if line else np.zeros((2, 0)), orders, _tones(y, fs, r.speed_hz, line or 50.0)[1]))
+    harmonics = [k * line for k in range(1, MAX_HARMONICS + 1) if k * line < 0.45 * fs] if line else []
+    tones = [Tones(_amplitudes(r.x, fs, harmonics) if line else np.zeros((2, 0)),
+                   *(_amplitudes(v, fs, [k * r.speed_hz for k in SHAFT_ORDERS]) for v in (r.x, y)))
+             for r, y in zip(recordings, simulated)]
     return Calibration(base, sensor, recordings, spectra, joint, each, tones, line, band, overrides)
 
 

@@ -2,9 +2,10 @@
 
     python benchmarks/bench_calibrate.py [--recordings 10] [--duration 10] [--jobs 2] [--smoke]
 
-The recordings are simulated from ``uestc_rig`` with three fixed path modes, a coloured background
-and a 50 Hz line, at speeds spread over +-5 % (a measured tacho each), and imported; then the command
-runs in a fresh process (``python -m datagen.cli calibrate ... --jobs N``), after one warm-up run that
+The recordings are simulated from ``uestc_rig`` with three fixed path modes instead of its drawn path
+and housing modes, a coloured background and a 50 Hz line, at speeds spread over +-5 % (a measured
+tacho each), and imported; then the command runs from the preset as it is, in a fresh process
+(``python -m datagen.cli calibrate ... --machine uestc_rig --jobs N``), after one warm-up run that
 fills the JIT cache. Prints the wall time of the command (goal: under a minute on 2 cores) and of its
 parts (the simulation of the structure, the fit), and the recovered modes against the true ones.
 ``--smoke``: 2 recordings of 1 s on 1 job, no warm-up, for the test suite.
@@ -32,11 +33,11 @@ from datagen.sim.sensors import coloured_noise, tones  # noqa: E402
 from datagen.sim.simulate import simulate  # noqa: E402
 
 MODES = (PathMode(1500.0, 0.03, 0.5), PathMode(3200.0, 0.02, 0.8), PathMode(5200.0, 0.04, 1.0))
-BASE = ["--machine", "uestc_rig", "--set", "sensors.accel.path.n_modes=0"]
+DRAWN = {"sensors.accel.path.n_modes": 0, "sensors.accel.path.housing.n_modes": 0}  # what the known machine lacks
 
 
 def measured(folder: Path, n: int, duration: float) -> Path:
-    base = load_machine("uestc_rig", {"sensors.accel.path.n_modes": 0})
+    base = load_machine("uestc_rig", DRAWN)
     s = base.sensors["accel"]
     machine = dataclasses.replace(base, sensors={"accel": dataclasses.replace(
         s, path=dataclasses.replace(s.path, modes=MODES))})
@@ -54,8 +55,8 @@ def measured(folder: Path, n: int, duration: float) -> Path:
 
 
 def timed_run(data: Path, out: Path, jobs: int) -> tuple[float, str]:
-    cmd = [sys.executable, "-m", "datagen.cli", "calibrate", str(data), *BASE, "--out", str(out / "m.yaml"),
-           "--manifest-out", str(out / "f.yaml"), "--jobs", str(jobs)]
+    cmd = [sys.executable, "-m", "datagen.cli", "calibrate", str(data), "--machine", "uestc_rig",
+           "--out", str(out / "m.yaml"), "--manifest-out", str(out / "f.yaml"), "--jobs", str(jobs)]
     start = time.perf_counter()
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, check=True)
     return time.perf_counter() - start, done.stdout
@@ -81,7 +82,7 @@ def parts(data: Path, jobs: int) -> dict:
         return out
 
     pipeline.simulate_recordings, pipeline.fit_path = sim, fit
-    c = pipeline.calibrate(str(data), "uestc_rig", {"sensors.accel.path.n_modes": 0}, jobs=jobs)
+    c = pipeline.calibrate(str(data), "uestc_rig", jobs=jobs)
     pipeline.simulate_recordings, pipeline.fit_path = real_sim, real_fit
     return {**times, "modes": c.joint.modes}
 

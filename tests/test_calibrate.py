@@ -26,7 +26,7 @@ from test_sensors import _response
 
 MODES = (PathMode(1500.0, 0.03, 0.5), PathMode(3200.0, 0.02, 0.8), PathMode(5200.0, 0.04, 1.0))
 LEVEL, EXPONENT = 0.3, 1.0  # the coloured background, m/s^2 rms and 1/f^a
-BASE = ["--machine", "uestc_rig", "--set", "sensors.accel.path.n_modes=0"]  # the known machine without its modes
+BASE = ["--machine", "uestc_rig"]  # the known machine's preset, its drawn path and housing modes included
 
 
 # ------------------------------------------------------------------------------------------ closed forms
@@ -101,8 +101,9 @@ def test_fit_path_recovers_modes_and_background_of_a_synthetic_psd():
 
 
 def known_machine():
-    """uestc_rig without its drawn path modes, with the three known ones: what is measured."""
-    base = load_machine("uestc_rig", {"sensors.accel.path.n_modes": 0})
+    """uestc_rig without its drawn path and housing modes (a random draw in every recording), with the
+    three known fixed ones: one machine, what is measured."""
+    base = load_machine("uestc_rig", {"sensors.accel.path.n_modes": 0, "sensors.accel.path.housing.n_modes": 0})
     s = base.sensors["accel"]
     return dataclasses.replace(base, sensors={"accel": dataclasses.replace(s, path=dataclasses.replace(s.path,
                                                                                                       modes=MODES))})
@@ -142,7 +143,7 @@ def calibrated(measured, tmp_path_factory):
 def test_calibration_recovers_the_known_machine(calibrated):
     machine = load_machine(str(calibrated / "machine.yaml"))
     path = machine.sensors["accel"].path
-    assert path.n_modes == 0 and len(path.modes) == len(MODES)
+    assert path.n_modes == 0 and path.housing.n_modes == 0 and len(path.modes) == len(MODES)
     for got, want in zip(path.modes, MODES):
         assert got.frequency == pytest.approx(want.frequency, rel=0.02)
         assert got.damping_ratio == pytest.approx(want.damping_ratio, rel=0.2)
@@ -162,11 +163,13 @@ def test_calibration_recovers_the_known_machine(calibrated):
 def test_every_fitted_value_says_where_it_comes_from(calibrated):
     rows = {p: s for p, _, _, s in describe_machine(str(calibrated / "machine.yaml"))}
     fitted = [p for p in rows if ".path.modes." in p] + ["sensors.accel.noise_floor", "background.force_density",
-                                                          "sensors.accel.path.n_modes"]
+                                                          "sensors.accel.path.n_modes",
+                                                          "sensors.accel.path.housing.n_modes"]
     for p in fitted:
         assert rows[p].startswith("fitted to 2 recordings, ") and " dB (" in rows[p], (p, rows[p])
     assert rows["operating.speed_hz"].startswith("fitted to 2 recordings") and "from the tacho" in rows["operating.speed_hz"]
     assert rows["sensors.accel.path.n_modes"].count("replace") == 1
+    assert rows["sensors.accel.path.housing.n_modes"].count("replace") == 1
     assert rows["operating.fs_out"].startswith("the recordings' sample rate")
     assert rows["bearings.test.n_balls"].startswith("[A] the envelope lines")  # the preset's, kept
 

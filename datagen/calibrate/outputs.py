@@ -3,6 +3,7 @@ fitted value with a ``source:`` naming the fit), and a manifest of fault data fo
 randomization ranges cover the spread of the recordings with a margin."""
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
 
@@ -12,7 +13,8 @@ import yaml
 from ..machines.load import describe_machine, machine_from_dict
 from ..machines.schema import machine_to_dict
 from ..machines.write import machine_yaml
-from .pipeline import LINE_PROMINENCE, SHAFT_ORDERS, Calibration, broadband_excitations, commanded_speed, order_gain
+from .pipeline import (LINE_PROMINENCE, SHAFT_ORDERS, Calibration, broadband_excitations, commanded_speed, fixed_path,
+                       order_gain)
 from .ranges import MARGIN, cover
 
 ORDER_PARAMETERS = {1: "unbalance", 2: "misalignment_force"}  # the machine's source of each shaft order
@@ -70,10 +72,10 @@ def fitted_values(c: Calibration) -> tuple[dict, dict]:
 
 def calibrated_machine(c: Calibration, values: dict):
     """The machine with the fitted values (rounded to 4 digits, frequencies and speed to 6): the sensor's
-    drawn path modes replaced by the fitted ones."""
-    tree = machine_to_dict(c.machine)
-    path = tree["sensors"][c.sensor]["path"]
-    path["n_modes"], path["modes"] = 0, [{} for _ in c.joint.modes]
+    drawn path and housing modes replaced by the fitted ones (:func:`~datagen.calibrate.pipeline.fixed_path`)."""
+    s = c.machine.sensors[c.sensor]
+    sensor = dataclasses.replace(s, path=fixed_path(s.path, c.joint.modes))
+    tree = machine_to_dict(dataclasses.replace(c.machine, sensors={**c.machine.sensors, c.sensor: sensor}))
     for key, (value, _) in values.items():
         *parents, leaf = key.split(".")
         node = tree
@@ -104,7 +106,8 @@ def machine_sources(c: Calibration, machine_name: str, values: dict, date: str) 
     froms = sorted({rec.speed_from for rec in c.recordings})
     out["operating.speed_hz"] = (f"fitted to {n} recording{'s' * (n != 1)}, {date}: median shaft speed from the "
                                  f"{' and '.join(froms)} (nominal {np.median([r.nominal_hz for r in c.recordings]):g} Hz)")
-    out[f"sensors.{c.sensor}.path.n_modes"] = f"{fit} (no drawn modes: the fitted modes replace them)"
+    for key, drawn in (("path.n_modes", "path"), ("path.housing.n_modes", "housing")):
+        out[f"sensors.{c.sensor}.{key}"] = f"{fit} (no drawn {drawn} modes: the fitted modes replace them)"
     return out
 
 

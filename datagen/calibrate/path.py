@@ -8,8 +8,8 @@ modes and the measurement chain make of the structure's motion):
           G(f) = \Bigl|1 + \sum_k p_k R_k(f)\Bigr|^2, \quad
           R_k = \frac{-r_k^2}{1 - r_k^2 + 2 i \zeta_k r_k}, \; r_k = f / f_k
 
-:math:`S_i` is the PSD of the machine simulated healthy at the recording's speed with no path modes
-and no sensor noise, excited by its random sources only (background force, race surfaces),
+:math:`S_i` is the PSD of the machine simulated healthy at the recording's speed with no path or
+housing modes and no sensor noise, excited by its random sources only (background force, race surfaces),
 :math:`s_i` the scale of their power, :math:`D_i` what its periodic sources (unbalance,
 misalignment, motor) add to it, as the simulator makes it (not scaled), :math:`B_i` the coloured
 background and sensor floor (:func:`~datagen.calibrate.background.background_psd`). The modes
@@ -87,7 +87,7 @@ class Spectra(NamedTuple):
     measured: np.ndarray
     """Measured PSD, (m/s^2)^2/Hz."""
     structure: np.ndarray
-    """PSD of the simulated structure without path modes or sensor noise, its random sources only."""
+    """PSD of the simulated structure without path or housing modes or sensor noise, its random sources only."""
     fs: float
     periodic: np.ndarray | None = None
     """What its periodic sources add (None: nothing)."""

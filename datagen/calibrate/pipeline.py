@@ -2,8 +2,8 @@
 
 Steps: read the recordings (by default those labelled ``healthy``) of a dataset in the shard schema;
 the shaft speed of each (given, from a measured tacho, or from the spectrum around the nominal
-speed); the machine simulated healthy at each speed with no path modes and no sensor noise (its
-structure); the transfer path and each recording's background fitted to the measured PSDs
+speed); the machine simulated healthy at each speed with no path or housing modes and no sensor
+noise (its structure); the transfer path and each recording's background fitted to the measured PSDs
 (:mod:`datagen.calibrate.path`); the line frequency and shaft-order lines measured
 (:mod:`datagen.calibrate.background`). The equations live in those modules; this one only reads,
 simulates and collects.
@@ -129,13 +129,22 @@ def broadband_excitations(machine) -> dict[str, float]:
     return {path: value for path, value in out.items() if value > 0}
 
 
+def fixed_path(path, modes=()):
+    """``path`` without drawn modes (neither its own nor its housing's), with the fixed ``modes`` only. A
+    measured machine has its own resonances, not a new random draw of them in every recording: the
+    fitted modes stand for all of them (path and housing alike; a PSD cannot tell which of the two
+    parallel paths a resonance lies on)."""
+    housing = dataclasses.replace(path.housing, n_modes=0)
+    return dataclasses.replace(path, n_modes=0, modes=tuple(modes), housing=housing)
+
+
 def structure_machine(machine, sensor: str, periodic: bool = True):
-    """``machine`` with only ``sensor``, without its path modes, noise floor and quantisation: what
-    the fitted path and background act on; without ``periodic``, also without its periodic forces
-    (unbalance, misalignment, the motor's pull and torque ripple): the random excitations alone."""
+    """``machine`` with only ``sensor``, without its path and housing modes, noise floor and
+    quantisation: what the fitted path and background act on; without ``periodic``, also without its
+    periodic forces (unbalance, misalignment, the motor's pull and torque ripple): the random
+    excitations alone."""
     s = machine.sensors[sensor]
-    quiet = dataclasses.replace(s, noise_floor=0.0, adc_bits=0,
-                                path=dataclasses.replace(s.path, n_modes=0, modes=()))
+    quiet = dataclasses.replace(s, noise_floor=0.0, adc_bits=0, path=fixed_path(s.path))
     machine = dataclasses.replace(machine, sensors={sensor: quiet})
     if periodic:
         return machine

@@ -89,7 +89,8 @@ def _figure(f, med, structure, c, path):
     top.plot(f, db(med["measured"]), color="black", lw=1.0, label="measured")
     top.plot(f, db(med["simulated"]), color="tab:blue", lw=0.8, label="calibrated machine, simulated healthy")
     top.plot(f, db(med["fit"]), color="tab:orange", lw=0.8, ls="--", label="fitted model")
-    top.plot(f, db(structure), color="tab:gray", lw=0.6, label="structure before calibration (no path modes)")
+    top.plot(f, db(structure), color="tab:gray", lw=0.6,
+             label="structure before calibration (no path or housing modes)")
     for m in c.joint.modes:
         top.axvline(m.frequency, color="tab:orange", lw=0.4, alpha=0.5)
     top.set(xscale="log", ylabel="PSD (dB re 1 (m/s²)²/Hz)",

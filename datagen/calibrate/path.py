@@ -26,7 +26,7 @@ from threadpoolctl import threadpool_limits
 
 from ..machines.schema import PathMode
 from .background import Background, background_psd
-from .spectrum import SMOOTH_BINS, smooth
+from .spectrum import SMOOTH_BINS, scatter_db, smooth
 
 MAX_MODES = 12
 MAX_TRIES = 3  # peaks whose mode does not help before the greedy search stops
@@ -39,7 +39,7 @@ LOSS_SCALE_DB = 1.0  # residuals beyond it weigh less (soft L1): a left-over lin
 TOLERANCE = 1e-6  # relative change of the cost and of the parameters at which a fit stops
 MAX_EVALUATIONS = 100  # a mode that finds no place to sit (it only wanders) is given up
 BACKGROUND_PENALTY = 30.0  # weight of the background's excess over the measured PSD (it only adds to it)
-BACKGROUND_SLACK_DB = 1.5  # an excess within the estimate's scatter costs nothing
+BACKGROUND_SLACK = 3.0  # an excess within this many times the measured PSD's scatter costs nothing
 _PER_RECORDING = 4  # ln s, ln L, a, ln sigma
 
 
@@ -145,9 +145,12 @@ def fit_path(spectra, band, max_modes=MAX_MODES, min_prominence_db=MIN_PROMINENC
     loss, log parameters within bounds); a mode that does not lower the rms residual by 1 % is
     dropped and its peak not tried again; until no peak stands out, ``max_modes`` is reached or
     :data:`MAX_TRIES` peaks failed. The background adds to the structure, so it may nowhere exceed
-    the measured PSD: its excess beyond :data:`BACKGROUND_SLACK_DB` is a residual too (weight
-    :data:`BACKGROUND_PENALTY`); without it a flat floor covering a structure with deep valleys is
-    a local minimum that no mode can leave.
+    the measured PSD: its excess beyond :data:`BACKGROUND_SLACK` times the estimate's scatter
+    (:func:`~datagen.calibrate.spectrum.scatter_db`: 2.6 dB for 13 Welch segments, 1.3 dB for 47)
+    is a residual too (weight :data:`BACKGROUND_PENALTY`); without it a flat floor covering a
+    structure with deep valleys is a local minimum that no mode can leave. A slack of the
+    scatter's size, not a fixed one, leaves the true background free: at 3 s a fixed 1.5 dB held
+    the coloured level 0.9 dB low.
     """
     spectra = list(spectra)
     if not spectra:
@@ -160,7 +163,8 @@ def fit_path(spectra, band, max_modes=MAX_MODES, min_prominence_db=MIN_PROMINENC
     span = slice(max(points[0] - SMOOTH_BINS, 0), min(points[-1] + SMOOTH_BINS + 1, len(f)))  # the medians' reach
     idx = points - span.start
     data = np.array([10 * np.log10(smooth(s.measured[span])[idx]) for s in spectra])
-    problem = _Problem(spectra, span, idx, data, (lo, hi))
+    slack = np.array([BACKGROUND_SLACK * scatter_db(s.measured[span], idx) for s in spectra])
+    problem = _Problem(spectra, span, idx, data, slack, (lo, hi))
     with threadpool_limits(limits=1, user_api="blas"):  # small SVDs: threads only contend (10x slower on 2 cores)
         return _greedy(problem, max_modes, min_prominence_db, start)
 
@@ -200,8 +204,8 @@ class _Problem:
     """The least-squares problem of :func:`fit_path`: parameters ``[ln s, ln L, a, ln sigma] x N``, then
     ``[ln f, ln zeta, ln p] x K``."""
 
-    def __init__(self, spectra, span, idx, data, band):
-        self.spectra, self.span, self.idx, self.data, self.band = spectra, span, idx, data, band
+    def __init__(self, spectra, span, idx, data, slack, band):
+        self.spectra, self.span, self.idx, self.data, self.slack, self.band = spectra, span, idx, data, slack, band
         self.f = spectra[0].f[span]
 
     def model_db(self, rows, modes):
@@ -281,7 +285,7 @@ class _Problem:
 
         def residual(x):  # per recording: the misfit, then the background's excess over the measurement
             model, background = self.model_db(*self.unpack(x))
-            excess = np.maximum(background - self.data - BACKGROUND_SLACK_DB, 0.0)
+            excess = np.maximum(background - self.data - self.slack[:, None], 0.0)
             return np.hstack([model - self.data, BACKGROUND_PENALTY * excess]).ravel()
 
         sol = least_squares(residual, x0, jac=lambda x: self.jacobian(residual, x, high), bounds=(low, high),

@@ -71,6 +71,22 @@ def smooth(p, bins=SMOOTH_BINS):
     return median_filter(np.asarray(p, dtype=float), size=bins, mode="nearest")
 
 
+def scatter_db(p, points):
+    r"""The scatter of a PSD estimate about its running median at the bins ``points``, dB: 1.4826 x the
+    median absolute deviation of :math:`10 \log_{10}(p / \mathrm{smooth}(p))` (a robust standard
+    deviation: the lines and the modes barely move it): somewhat less than the :math:`4.3/\sqrt{K}` dB
+    of a Welch estimate of :math:`K` segments (the running median follows the scatter a little).
+
+    Examples
+    --------
+    >>> f, p = psd(np.random.default_rng(0).normal(size=200_000), 20_000.0)  # 47 segments
+    >>> round(scatter_db(p, np.arange(10, 4000)), 2)
+    0.44
+    """
+    d = 10 * np.log10(np.asarray(p, dtype=float) / smooth(p))[points]
+    return float(1.4826 * np.median(np.abs(d - np.median(d))))
+
+
 def band_residuals(f, measured, modelled, edges):
     r"""Mean of :math:`10 \log_{10}(P_{meas} / P_{model})` over the bins of each band, dB.
 

@@ -188,7 +188,8 @@ def build_parser() -> argparse.ArgumentParser:
         "calibrate", help="fit a machine to healthy recordings of it: transfer path, background, speed",
         description="Fit a machine to measured recordings (a dataset in the shard schema, e.g. from datagen "
         "import; by default its recordings labelled healthy): the shaft speed of each (--set, a measured tacho, "
-        "or the spectrum around the nominal speed), the transfer path's modes (frequency, damping, participation) "
+        "or the spectrum around the nominal speed), the transfer path's modes (frequency, damping, participation; "
+        "they replace the machine's drawn path and housing modes) "
         "and each recording's background (coloured level and exponent, sensor floor, structure excitation) "
         "from the PSDs, the line frequency and its harmonics, the 1X and 2X lines (unbalance, misalignment). "
         "Writes the machine (every fitted value with its source) and optionally a manifest of fault data for it "

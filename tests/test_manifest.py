@@ -436,8 +436,8 @@ def test_race_damage_reaches_every_bearing_fault_in_micrometres_and_is_checked()
     assert faults and all(0.01e-6 <= f.race_damage <= 0.05e-6 for f in faults)
     d["classes"][1] = {"name": "outer", "type": "bearing_outer_race", "race_damage_um": 0.02}
     assert {s.scenario.faults[0].race_damage for s in plan(manifest_from_dict(d)) if s.label_name == "outer"} == {0.02e-6}
-    assert all(f.race_damage == 0.0 for s in plan(manifest_from_dict(copy.deepcopy(BASE))) for f in s.scenario.faults
-               if isinstance(f, BearingFault))
+    assert all(f.race_damage is None for s in plan(manifest_from_dict(copy.deepcopy(BASE))) for f in s.scenario.faults
+               if isinstance(f, BearingFault))  # the physics' default
     assert problems(setter("classes/1/race_damage_um", {"uniform": [-0.01, 0.02]})) == [
         "classes[1].race_damage_um: must be >= 0, got -0.01 um (at the low end of uniform [-0.01, 0.02])"]
 

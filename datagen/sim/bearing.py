@@ -368,6 +368,24 @@ def defect_surface(fault_type: str, bearing: Bearing) -> tuple[float, str]:
 
 
 _TABLE_POINTS = 512  # defect table of a simulation
+BALL_DAMAGE_PER_SIZE = 1e-5  # m rms of race damage per m of ball-defect size, [A] (a 3 mm pit: 0.03 um)
+
+
+def race_damage_rms(fault: BearingFault) -> float:
+    """The roughness (m rms) a defect's debris adds to both races of its bearing: ``fault.race_damage``,
+    or by default none for a race defect and ``BALL_DAMAGE_PER_SIZE x size`` for a ball defect.
+
+    Measured ball faults are a Gaussian broadband rise, stronger for larger pits (UESTC, a 3 mm pit:
+    6.5x the healthy rms, kurtosis above 3 kHz 3-4; a 0.2-0.5 mm EDM pit on a motor bearing: about
+    2x); the default, an assumption to calibrate, makes a 3 mm pit's damage 0.03 um (30x the presets'
+    healthy roughness) and a 0.18 mm pit's 0.0018 um.
+
+    >>> race_damage_rms(BearingFault("bearing_ball", "de", size=0.5e-3)), race_damage_rms(BearingFault("bearing_outer_race", "de"))
+    (5e-09, 0.0)
+    """
+    if fault.race_damage is not None:
+        return fault.race_damage
+    return BALL_DAMAGE_PER_SIZE * fault.size if fault.type == "bearing_ball" else 0.0
 _CORRELATION_LENGTH = 0.3e-3  # m, of an extended fault's roughness in a simulation
 
 
@@ -434,7 +452,7 @@ def fault_problems(fault: BearingFault, bearing: Bearing, n_points: int = _TABLE
         out.append(f"latitude: {math.degrees(fault.latitude):g} deg must be within +-90 deg")
     if not 0.0 <= fault.spin_slip < 1.0:
         out.append(f"spin_slip: must be in [0, 1), got {fault.spin_slip:g}")
-    if not fault.race_damage >= 0.0:
+    if fault.race_damage is not None and not fault.race_damage >= 0.0:
         out.append(f"race_damage: must be >= 0, got {fault.race_damage * 1e6:g} um")
     return out
 

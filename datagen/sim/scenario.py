@@ -16,7 +16,6 @@ FAULT_TYPES = (
 BEARING_FAULTS = FAULT_TYPES[1:4]
 GEAR_FAULTS = FAULT_TYPES[4:]
 EXTENTS = ("localized", "extended")
-BALL_RACE_DAMAGE = 0.03e-6  # m rms, [A] fitted to the UESTC ball recordings' broadband rise over healthy
 FIDELITIES = ("lpm", "cms")  # lumped-parameter model; finite-element casing and shafts (datagen.sim.cms)
 VIRTUAL_SENSORS = ("recovery", "impulse_response")  # cms: Approach A (recovered), B (impulse responses)
 
@@ -62,9 +61,9 @@ class BearingFault:
     pressure integrated over the strip, :func:`~datagen.sim.bearing.contact_share`) loses its
     depth, the rest keeps its approach. ``race_damage`` (m rms) is the roughness the defect adds to
     both races of its bearing, the debris of a pitted ball or spall rolled into them: a stationary
-    broadband rise. Its default (``None``) is 0 for race defects and :data:`BALL_RACE_DAMAGE` for a
-    ball: measured ball faults are a broadband rise of 2-13x the healthy rms with few clear impacts
-    (UESTC: Gaussian above 3 kHz, kurtosis 3-4, while their race faults' is 16-180).
+    broadband rise. Its default (``None``, :func:`~datagen.sim.bearing.race_damage_rms`) is 0 for
+    race defects and grows with a ball defect's size: measured ball faults are a broadband rise with
+    few clear impacts (UESTC: Gaussian above 3 kHz, kurtosis 3-4, while their race faults' is 16-180).
     """
 
     type: str
@@ -84,10 +83,6 @@ class BearingFault:
     latitude: float | None = None  # rad, a ball defect's mean latitude from the rolling track (None: drawn)
     spin_slip: float = 0.1  # cumulative jitter of a ball defect's strike intervals (the cage's is the bearing's slip)
     race_damage: float | None = None  # m rms, roughness its debris adds to both races (None: the type's default)
-
-    def __post_init__(self):
-        if self.race_damage is None:
-            object.__setattr__(self, "race_damage", BALL_RACE_DAMAGE if self.type == "bearing_ball" else 0.0)
 
 
 @dataclass(frozen=True)

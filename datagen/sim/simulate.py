@@ -335,18 +335,19 @@ def mean_latitude(fault: BearingFault, rng: np.random.Generator) -> float:
 
 def race_damage(machine: Machine, defects, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """The roughness (m) the ``defects`` add to the outer and inner race of each bearing, over one turn
-    (``(n_b, n_sf + 1)`` each, the last point repeating the first): for each defect of ``race_damage``
-    > 0, a race roughness of that rms and the bearing's correlation length (:func:`~datagen.sim.bearing.race_surface`),
-    drawn from a stream spawned from ``rng`` (the other fault geometry stays as it is without damage)."""
+    (``(n_b, n_sf + 1)`` each, the last point repeating the first): for each defect of damage
+    (:func:`~datagen.sim.bearing.race_damage_rms`) above 0, a race roughness of that rms and the
+    bearing's correlation length (:func:`~datagen.sim.bearing.race_surface`), drawn from a stream
+    spawned from ``rng`` (the other fault geometry stays as it is without damage)."""
     names = list(machine.bearings)
     tables = np.zeros((2, len(names), _SURFACE_POINTS + 1))
     for f in defects:
-        if f.race_damage > 0.0:
+        if (rms := brg.race_damage_rms(f)) > 0.0:
             i, b = names.index(f.bearing), machine.bearings[f.bearing]
             stream = rng.spawn(1)[0]
             for table, radius in zip(tables, (brg.outer_race_radius(b), brg.inner_race_radius(b))):
                 table[i, :-1] += brg.race_surface(stream, _SURFACE_POINTS, 2 * np.pi * radius, 0.0, 1,
-                                                  f.race_damage, b.surface.correlation_length)
+                                                  rms, b.surface.correlation_length)
     tables[:, :, -1] = tables[:, :, 0]
     return tables[0], tables[1]
 

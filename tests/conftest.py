@@ -16,3 +16,14 @@ def casing_builds(monkeypatch):
 
     monkeypatch.setattr(casing, "casing_model", counting)
     return builds
+
+
+@pytest.fixture(scope="module")
+def one_torch_thread():
+    """Small models on a shared CI machine: one thread beats several spinning for busy cores."""
+    import torch
+
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)

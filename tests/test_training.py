@@ -35,13 +35,7 @@ splits: {fractions: {train: 0.6, val: 0.2, test: 0.2}}
 FAST = {"epochs": 6, "batch_size": 32, "patience": 100, "seed": 3}
 
 
-@pytest.fixture(autouse=True, scope="module")
-def one_thread():
-    """Small models on a shared CI machine: one thread beats several spinning for busy cores."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 @pytest.fixture(scope="module")

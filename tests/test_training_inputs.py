@@ -22,14 +22,7 @@ from test_training import tone, write_synthetic
 from test_training_data import _pulses
 
 FS = 20_000.0
-
-
-@pytest.fixture(autouse=True, scope="module")
-def one_thread():
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def test_examples_run():

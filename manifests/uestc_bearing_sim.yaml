@@ -46,7 +46,9 @@ classes:
 operating_conditions:
   speed_hz: {uniform: [13.0, 25.5]}     # 800-1400 rpm motor speed, the 1X 0-8 % above it
   load_nm: {uniform: [0.05, 0.5]}       # no load: bearing, seal and coupling friction
-  radial_load_n: {uniform: [0, 50]}     # besides the rotor's weight: coupling forces
+  # besides the rotor's weight: disks, coupling forces; not stated, so wide (it sets the fault's level:
+  # at 2 um clearance a 0.55 mm slot is 4-5x the healthy rms at 0 N, 28-32x at 200 N; measured 32-74x)
+  radial_load_n: {log_uniform: [10, 400]}
 
 noise:
   # absolute background in m/s^2, the same for every class

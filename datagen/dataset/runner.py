@@ -23,8 +23,11 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import contextlib
 import os
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass
 
@@ -228,6 +231,24 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
         return _run(manifest, out, digest, specs, shards, n_jobs, fail_fast, progress)
 
 
+@contextlib.contextmanager
+def _interrupt_between_results():
+    """A Ctrl-C (SIGINT) noted and raised as KeyboardInterrupt by the caller between two results, not
+    inside joblib's result retrieval, where it can be lost under load (joblib/loky#477); a list that is
+    non-empty once interrupted. Outside the main thread (no signal handlers there) it stays empty."""
+    interrupted: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield interrupted
+        return
+    previous = signal.signal(signal.SIGINT, lambda *_: interrupted.append(1))
+    try:
+        yield interrupted
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if interrupted:
+        raise KeyboardInterrupt
+
+
 def _run(manifest, out, digest, specs, shards, n_jobs, fail_fast, progress) -> BuildSummary:
     """The parts not written yet, in parallel; each shard joined once its parts are there; the index."""
     schema_args = shard_schema_args(manifest)
@@ -253,12 +274,15 @@ def _run(manifest, out, digest, specs, shards, n_jobs, fail_fast, progress) -> B
         # parts are quick, beyond the 2 * n_jobs in flight
         runner = joblib.Parallel(n_jobs=n_jobs, return_as="generator_unordered", pre_dispatch="2*n_jobs",
                                  batch_size=1)
-        for r in runner(tasks):
-            results.append(r)
-            bar.update(len(r["labels"]) + len(r["errors"]))
-            waiting[r["shard"]].discard(r["part"])
-            if not waiting[r["shard"]]:
-                join_parts(by_name[r["shard"]], out, schema)
+        with _interrupt_between_results() as interrupted:
+            for r in runner(tasks):
+                if interrupted:
+                    raise KeyboardInterrupt
+                results.append(r)
+                bar.update(len(r["labels"]) + len(r["errors"]))
+                waiting[r["shard"]].discard(r["part"])
+                if not waiting[r["shard"]]:
+                    join_parts(by_name[r["shard"]], out, schema)
     wall = time.perf_counter() - t0
     summaries = [json.loads(storage.read_text(f"{out}/.build/{s.name}.json")) for s in shards]
     _finish(out, manifest, digest, shards, summaries)

@@ -22,7 +22,7 @@ Steps, each skipped when its output is already in ``--work``:
    ``WORK/real``, all in the ``test`` split;
 3. ``python -m training.train --model wdcnn`` on the simulated data (model selection on its
    validation split only); ``--input`` and ``--band``/``--order-domain`` are passed through, and with
-   ``--adapt adabn|coral`` the measured test recordings are the unlabelled target (``--target WORK/real``:
+   ``--adapt adabn|coral|dann`` the measured test recordings are the unlabelled target (``--target WORK/real``:
    their windows, never their labels, are seen in training), or with ``--adapt-on GLOB...`` other measured
    files, imported into ``WORK/target`` (see docs/sim2real.md);
 4. ``python -m training.evaluate`` on every measured recording into ``WORK/eval``;
@@ -180,7 +180,7 @@ def main(argv=None) -> int:
     p.add_argument("--input", default="raw", help="training.train --input (default %(default)s)")
     p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="training.train --band (envelope)")
     p.add_argument("--order-domain", type=int, metavar="N", help="training.train --order-domain")
-    p.add_argument("--adapt", choices=("adabn", "coral"), help="adapt to the measured recordings, unlabelled")
+    p.add_argument("--adapt", choices=("adabn", "coral", "dann"), help="adapt to the measured recordings, unlabelled")
     p.add_argument("--adapt-on", nargs="+", metavar="GLOB", help="with --adapt: adapt to these measured files "
                    "(e.g. '*_3.mat') instead of the test files themselves")
     p.add_argument("--scale", type=float, help="signal factor to m/s^2 (default: UESTC 1/10.22e-3, MFPT 9.80665)")

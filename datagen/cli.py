@@ -182,6 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     real.add_argument("--pitch-diameter", type=_positive_float, metavar="MM", help="pitch diameter, mm")
     real.add_argument("--contact-angle", type=float, default=0.0, metavar="DEG",
                       help="contact angle, degrees (default: %(default)s)")
+    real.add_argument("--quiet", action="store_true", help="no progress bar")
     real.set_defaults(command=_realism)
 
     cal = commands.add_parser(
@@ -375,7 +376,7 @@ def _realism(args: argparse.Namespace) -> int:
         raise ValueError("give --balls, --ball-diameter and --pitch-diameter together")
     geometry = (BearingGeometry(args.balls, args.ball_diameter * 1e-3, args.pitch_diameter * 1e-3, args.contact_angle)
                 if args.balls else None)
-    result = realism(args.simulated, args.measured, args.max_per_class, geometry)
+    result = realism(args.simulated, args.measured, args.max_per_class, geometry, progress=not args.quiet)
     print(markdown(result), end="")
     if args.out:
         write_realism(result, args.out)

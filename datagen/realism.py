@@ -75,18 +75,20 @@ def _classes(frame):
     return dict(zip(frame["label_name"], frame["fault_type"]))
 
 
-def _side(name, frame, signals, geometry, classes):
+def _side(name, frame, signals, geometry, classes, progress):
     frame = frame[frame["label_name"].isin(classes)].reset_index(drop=True)
-    summary = class_summary(_statistics(frame, signals, geometry), healthy_class(frame))
+    summary = class_summary(_statistics(frame, signals, geometry, progress), healthy_class(frame))
     return Side(name, frame, signals, geometry, summary)
 
 
-def realism(simulated, measured, max_per_class: int = 20, geometry: BearingGeometry | None = None) -> Realism:
+def realism(simulated, measured, max_per_class: int = 20, geometry: BearingGeometry | None = None,
+            progress: bool = False) -> Realism:
     """Compare the statistics of the classes two datasets have in common.
 
     ``simulated`` and ``measured`` are dataset folders or URLs; ``geometry`` the bearing of the
     measured recordings (default: the measured dataset's machine, else the simulated one's), also
-    used for the simulated recordings when their ``params`` hold no machine. Raises ValueError for a
+    used for the simulated recordings when their ``params`` hold no machine; ``progress``: a bar over the
+    recordings' statistics on stderr. Raises ValueError for a
     path that is not a dataset, no class in common or no bearing geometry."""
     sim_name, sim_frame, sim_signals, sim_geometry = _read_dataset(simulated, max_per_class)
     meas_name, meas_frame, meas_signals, meas_geometry = _read_dataset(measured, max_per_class)
@@ -99,8 +101,8 @@ def realism(simulated, measured, max_per_class: int = 20, geometry: BearingGeome
     if sim_geometry is None:
         raise ValueError(f"no bearing geometry for the envelope lines: {simulated} holds no machine with a bearing; "
                          "give --balls, --ball-diameter and --pitch-diameter")
-    sim = _side(sim_name, sim_frame, sim_signals, sim_geometry, {s for s, _ in pairs})
-    meas = _side(meas_name, meas_frame, meas_signals, meas_geometry, {m for _, m in pairs})
+    sim = _side(sim_name, sim_frame, sim_signals, sim_geometry, {s for s, _ in pairs}, progress)
+    meas = _side(meas_name, meas_frame, meas_signals, meas_geometry, {m for _, m in pairs}, progress)
     return Realism(sim, meas, pairs, compare(sim.summary, meas.summary, pairs), max_per_class)
 
 

@@ -192,9 +192,19 @@ def test_cli_realism_end_to_end(tmp_path, capsys):
     assert blue.sum() > 500 and (img.max(axis=-1) < 0.2).sum() > 500
     # the measured bearing given explicitly (here another one: the lines move)
     code, other, err = run(capsys, "realism", str(sim), str(meas), "--balls", "8", "--ball-diameter", "7.94",
-                           "--pitch-diameter", "34.5", "--contact-angle", "0")
-    assert code == 0, err
+                           "--pitch-diameter", "34.5", "--contact-angle", "0", "--quiet")
+    assert code == 0 and err == ""
     assert "8 balls" in other and other != out
+
+
+def test_cli_realism_shows_its_progress(tmp_path, capsys, monkeypatch):
+    from datagen import progress
+
+    monkeypatch.setattr(progress, "DELAY_S", 0)  # the bars show at once
+    sim = simulated_dataset(tmp_path / "sim")
+    meas = measured_dataset(capsys, tmp_path, "meas")
+    code, _, err = run(capsys, "realism", str(sim), str(meas), "--max-per-class", "1")
+    assert code == 0 and "statistics" in err and "rec/s" in err  # a bar per dataset
 
 
 def test_cli_realism_errors_exit_2_and_write_nothing(tmp_path, capsys):

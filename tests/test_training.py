@@ -105,14 +105,16 @@ def test_checkpoints_from_before_the_input_options_still_work(trained, tiny, tmp
     run = tmp_path / "run"
     tr.train(run, data=str(tiny), model="wdcnn", epochs=1, batch_size=32, progress=False)
     last = torch.load(run / "last.pt", weights_only=True)
-    for key in ("input", "band", "nperseg", "target", "adapt", "adapt_weight", "task", "target_column"):
+    for key in ("input", "band", "nperseg", "target", "adapt", "adapt_weight", "task", "target_column", "augment"):
         del last["config"][key]
     torch.save(last, run / "last.pt")
     assert tr.train(run, resume=True, epochs=2, progress=False)["epochs_run"] == 2
 
 
 def test_resume_equals_uninterrupted(tiny, tmp_path):
-    opts = dict(data=str(tiny), model="wdcnn", batch_size=32, patience=100, seed=1, progress=False)
+    """With augmentation, whose draws are seeded per epoch as the shuffling is."""
+    opts = dict(data=str(tiny), model="wdcnn", batch_size=32, patience=100, seed=1, progress=False,
+                augment=["path", "noise", "polarity"])  # the nuisance draws are seeded per epoch too
     whole = tr.train(tmp_path / "whole", epochs=4, **opts)
     tr.train(tmp_path / "cut", epochs=2, **opts)
     with pytest.raises(ValueError, match="holds a run already"):

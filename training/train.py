@@ -48,6 +48,7 @@ from datagen.dataset import storage
 
 from . import parser, regression
 from .adapt import ADAPT, ALIGN, DomainDiscriminator, adabn, alignment_loss
+from .augment import AUGMENTS, augment, check_augments
 from .data import feature_columns
 from .evaluate import dataset_for, device_for, outputs, predict, score_task, summary, write_figure
 from .inputs import INPUTS, input_shape
@@ -61,7 +62,7 @@ DEFAULTS = {
     "fs": None, "features": None, "patience": 10, "seed": 0, "train_split": "train", "val_split": "validation",
     "test_split": "test", "device": "auto", "workers": 0, "checksums": True, "input": "raw", "band": None,
     "nperseg": 128, "target": None, "adapt": None, "adapt_weight": 1.0, "task": "classification",
-    "target_column": None,
+    "target_column": None, "augment": [],
 }
 TASKS = ("classification", "regression")
 RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers", "checksums")
@@ -118,6 +119,7 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         _check_options(cfg)
         cfg["hop"] = cfg["hop"] or max(1, cfg["window"] // 2)
         cfg["columns"] = list(cfg["columns"])
+        cfg["augment"] = list(check_augments(cfg["augment"]))
         cfg["band"] = None if cfg["band"] is None else [float(b) for b in cfg["band"]]
         return cfg, None
     if not last.exists():
@@ -156,6 +158,10 @@ def _check_options(cfg: dict) -> None:
             raise ValueError(f"adapt: the {model} baseline has no batch norm or features to adapt; use a signal model")
         if cfg["adapt_weight"] < 0:
             raise ValueError(f"adapt_weight: at least 0, not {cfg['adapt_weight']}")
+    if cfg["augment"]:
+        check_augments(cfg["augment"])
+        if model not in SIGNAL_MODELS or kind != "raw":
+            raise ValueError(f"augment: raw windows only (--input raw with a signal model), not {model} on --input {kind}")
     if cfg["task"] not in TASKS:
         raise ValueError(f"task: one of {', '.join(TASKS)}, not {cfg['task']!r}")
     if (cfg["task"] == "regression") != (cfg["target_column"] is not None):
@@ -258,10 +264,13 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
                             generator=torch.Generator().manual_seed(_epoch_seed(cfg["seed"], epoch)),
                             drop_last=len(fit_items) > cfg["batch_size"])
         targets = _target_batches(target_items, len(loader), cfg, epoch) if cfg["adapt"] in ALIGN else None
+        nuisance = torch.Generator().manual_seed(_epoch_seed(cfg["seed"] + 2, epoch))
         model.train()
         total, n = 0.0, 0
         bar = tqdm(loader, desc=f"epoch {epoch}/{cfg['epochs']}", disable=not progress, leave=False)
         for step, (x, y) in enumerate(bar):
+            if cfg["augment"]:
+                x = augment(x, cfg["augment"], nuisance, per_window=cfg["normalize"] == "per_window")
             x, y = x.to(dev), y.to(dev)
             opt.zero_grad()
             if targets is None:
@@ -407,6 +416,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="--input envelope: the demodulation "
                    "band, Hz (orders with --order-domain; default: chosen per window by the fast kurtogram)")
     p.add_argument("--nperseg", type=int, help=f"--input logspec: frame length, samples (default {DEFAULTS['nperseg']}, hop half of it)")
+    p.add_argument("--augment", nargs="+", choices=AUGMENTS, help="raw input: random nuisances drawn per training "
+                   "window (training.augment): path (a random transfer path), noise (white, 10-40 dB SNR), polarity")
     p.add_argument("--target", metavar="DIR_OR_URL", help="unlabelled target data (every split; labels never read) for --adapt")
     p.add_argument("--adapt", choices=ADAPT, help="domain adaptation to --target: adabn (target batch-norm "
                    "statistics), coral (Deep CORAL feature alignment) or dann (domain-adversarial)")

@@ -21,7 +21,7 @@ Steps, each skipped when its output is already in ``--work``:
 2. ``datagen import`` of the measured files (a CSV listing with a label and speed per file) into
    ``WORK/real``, all in the ``test`` split;
 3. ``python -m training.train --model wdcnn`` on the simulated data (model selection on its
-   validation split only); ``--input`` and ``--band``/``--order-domain`` are passed through, and with
+   validation split only); ``--input``, ``--band``/``--order-domain`` and ``--augment`` are passed through, and with
    ``--adapt adabn|coral|dann`` the measured test recordings are the unlabelled target (``--target WORK/real``:
    their windows, never their labels, are seen in training), or with ``--adapt-on GLOB...`` other measured
    files, imported into ``WORK/target`` (see docs/sim2real.md);
@@ -180,6 +180,7 @@ def main(argv=None) -> int:
     p.add_argument("--input", default="raw", help="training.train --input (default %(default)s)")
     p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="training.train --band (envelope)")
     p.add_argument("--order-domain", type=int, metavar="N", help="training.train --order-domain")
+    p.add_argument("--augment", nargs="+", metavar="NAME", help="training.train --augment (path, noise, polarity)")
     p.add_argument("--adapt", choices=("adabn", "coral", "dann"), help="adapt to the measured recordings, unlabelled")
     p.add_argument("--adapt-on", nargs="+", metavar="GLOB", help="with --adapt: adapt to these measured files "
                    "(e.g. '*_3.mat') instead of the test files themselves")
@@ -219,7 +220,7 @@ def main(argv=None) -> int:
 
     if not (run_dir / "model.pt").exists():
         extra = (["--band", *a.band] if a.band else []) + (["--order-domain", a.order_domain] if a.order_domain else []) \
-            + (["--target", target, "--adapt", a.adapt] if a.adapt else [])
+            + (["--target", target, "--adapt", a.adapt] if a.adapt else []) + (["--augment", *a.augment] if a.augment else [])
         run([sys.executable, "-m", "training.train", "--data", sim, "--model", "wdcnn", "--out", run_dir,
              "--epochs", a.epochs, "--patience", a.patience, "--seed", a.seed, "--device", "cpu", "--quiet",
              "--input", a.input, *extra])
@@ -242,7 +243,7 @@ def main(argv=None) -> int:
     for r in csv.DictReader(open(eval_dir / "predictions.csv")):
         print(f"  {r['sample_id']}: {r['true']} -> {r['predicted']} ({float(r['probability']):.2f}, {r['windows']} windows)")
     summary = {"source": a.source, "simulated": str(sim), "measured": str(real), "input": a.input, "adapt": a.adapt,
-               "seed": a.seed, "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
+               "augment": a.augment, "seed": a.seed, "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
                "window": {"balanced_accuracy": m["balanced_accuracy"], "accuracy": m["accuracy"],
                           "per_class_recall": m["per_class_recall"], "confusion_matrix": m["confusion_matrix"]},
                "recording": {"balanced_accuracy": m["recording"]["balanced_accuracy"], "accuracy": m["recording"]["accuracy"],

@@ -28,7 +28,7 @@ def test_a_tone_through_the_path_is_scaled_by_the_gain_at_its_bin():
 
 
 def test_the_tilt_alone_is_a_constant_slope_per_octave_within_its_bound():
-    prior = au.PathPrior(bumps=0, tilt_db_per_oct=3.0)
+    prior = au.PathPrior(bumps=0, tilt_db_per_oct=3.0, shelf_db=0.0)
     bins = 1025
     db = 20 * torch.log10(au.path_gain(200, bins, _g(1), prior)[:, 0])
     octave = [64, 128, 256, 512, 1024]  # fractions of Nyquist 1/16 ... 1
@@ -38,9 +38,22 @@ def test_the_tilt_alone_is_a_constant_slope_per_octave_within_its_bound():
 
 
 def test_the_bumps_stay_within_their_heights():
-    prior = au.PathPrior(bumps=1, height_db=12.0, tilt_db_per_oct=0.0)
+    prior = au.PathPrior(bumps=1, height_db=12.0, tilt_db_per_oct=0.0, shelf_db=0.0)
     db = 20 * torch.log10(au.path_gain(500, 1025, _g(2), prior))
     assert db.abs().max() <= 12.0 and db.max() > 10 and db.min() < -10
+
+
+def test_the_shelf_is_its_logistic_in_log_frequency():
+    """``b / (1 + 2^(4 log2(nu / nu_b)))``: the full gain an octave and more below the corner, half at it,
+    nothing three octaves above."""
+    corner = 0.05
+    prior = au.PathPrior(bumps=0, tilt_db_per_oct=0.0, shelf_db=20.0, shelf_corner=(corner, corner))
+    db = 20 * torch.log10(au.path_gain(300, 1025, _g(3), prior)[:, 0])
+    shape = lambda k: 1 / (1 + 2.0 ** (4 * math.log2(k / 1024 / corner)))  # bin k is k/1024 of Nyquist
+    b = db[:, 3] / shape(3)
+    for k in (3, 51, 410):
+        assert torch.allclose(db[:, k], b * shape(k), atol=1e-9)
+    assert b.abs().max() <= 20 and b.max() > 15 and b.min() < -15 and db[:, 410].abs().max() < 0.01
 
 
 def test_noise_at_the_drawn_snr():

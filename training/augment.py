@@ -3,8 +3,10 @@ down for a user's machine, drawn afresh for every window of every batch.
 
 - ``path``: a random transfer path, a smooth gain over log-frequency (:func:`path_gain`) applied in
   the frequency domain. The accelerance between a bearing and a sensor on another machine differs
-  from the simulated one by resonances and slopes of tens of dB; a classifier that has only seen the
-  simulated paths learns their spectral colour, not the fault's repetition and modulation.
+  from the simulated one by resonances and slopes of tens of dB, and the band below the bearing's
+  resonances belongs to the machine (rotor and frame modes, shaft orders, the motor) more than to the
+  bearing; a classifier that has only seen the simulated paths learns their spectral colour, not the
+  fault's repetition and modulation.
 - ``noise``: white measurement noise at a random signal-to-noise ratio.
 - ``polarity``: the sign of the window (the sensor's mounting direction).
 
@@ -16,6 +18,7 @@ same draw means the same thing in Hz or in orders.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -27,15 +30,20 @@ AUGMENTS = ("path", "noise", "polarity")
 class PathPrior:
     """The distribution of :func:`path_gain`: ``bumps`` Gaussian bumps in log2-frequency, centres
     log-uniform over ``[lowest, 1]`` of Nyquist, widths uniform in ``width_oct`` (standard deviation,
-    octaves), heights uniform in ``±height_db``, plus a tilt uniform in ``±tilt_db_per_oct`` about the
-    centre of the band (in octaves). Default: a few resonances and anti-resonances of up to 12 dB and a
-    slope of up to 3 dB per octave, about the spread of the accelerances of bearing housings."""
+    octaves), heights uniform in ``±height_db``; a tilt uniform in ``±tilt_db_per_oct`` about the
+    centre of the band (in octaves); and a low shelf, a gain uniform in ``±shelf_db`` below a corner
+    log-uniform in ``shelf_corner`` (fractions of Nyquist), reached over an octave (logistic in
+    log2-frequency). Default: a few resonances and anti-resonances of up to 12 dB, a slope of up to
+    3 dB per octave, about the spread of the accelerances of bearing housings, and a low band (below
+    1-10 % of Nyquist: 100-1000 Hz at 20 kHz) up to 20 dB louder or quieter than simulated."""
 
     bumps: int = 6
     lowest: float = 1e-3
     width_oct: tuple[float, float] = (0.1, 1.0)
     height_db: float = 12.0
     tilt_db_per_oct: float = 3.0
+    shelf_db: float = 20.0
+    shelf_corner: tuple[float, float] = (0.01, 0.1)
 
 
 def _uniform(lo, hi, shape, g: torch.Generator) -> torch.Tensor:
@@ -46,10 +54,11 @@ def path_gain(batch: int, bins: int, g: torch.Generator, prior: PathPrior = Path
     r"""Random amplitude gains ``(batch, 1, bins)`` of the rfft bins of a window (bin 0 is DC, the last
     is Nyquist): :math:`10^{G(\nu)/20}` with
 
-    .. math:: G(\nu) = s\,(\log_2\nu - c) + \sum_k a_k \exp\!\left(-\tfrac12\left(\frac{\log_2\nu - \log_2\nu_k}{w_k}\right)^2\right),
+    .. math:: G(\nu) = s\,(\log_2\nu - c) + \sum_k a_k \exp\!\left(-\tfrac12\left(\frac{\log_2\nu - \log_2\nu_k}{w_k}\right)^2\right)
+              + \frac{b}{1 + 2^{4 (\log_2\nu - \log_2\nu_b)}},
 
     :math:`\nu` the fraction of Nyquist (DC takes the first bin's gain), :math:`c` the middle of
-    :math:`[\log_2 \nu_\mathrm{lowest}, 0]`.
+    :math:`[\log_2 \nu_\mathrm{lowest}, 0]`, :math:`b` the shelf's gain and :math:`\nu_b` its corner.
 
     Examples
     --------
@@ -67,7 +76,10 @@ def path_gain(batch: int, bins: int, g: torch.Generator, prior: PathPrior = Path
     widths = _uniform(*prior.width_oct, (batch, prior.bumps, 1), g)
     heights = _uniform(-prior.height_db, prior.height_db, (batch, prior.bumps, 1), g)
     tilt = _uniform(-prior.tilt_db_per_oct, prior.tilt_db_per_oct, (batch, 1), g)
-    db = (heights * torch.exp(-0.5 * ((lnu - centres) / widths) ** 2)).sum(dim=1) + tilt * (lnu - lo / 2)
+    shelf = _uniform(-prior.shelf_db, prior.shelf_db, (batch, 1), g)
+    corner = _uniform(*(math.log2(c) for c in prior.shelf_corner), (batch, 1), g)
+    db = ((heights * torch.exp(-0.5 * ((lnu - centres) / widths) ** 2)).sum(dim=1) + tilt * (lnu - lo / 2)
+          + shelf / (1.0 + 2.0 ** (4.0 * (lnu - corner))))
     return (10.0 ** (db / 20.0))[:, None, :]
 
 

@@ -9,7 +9,7 @@ from datagen.machines.load import load_machine
 
 def ideal_overrides(name: str) -> dict:
     m = load_machine(name)
-    out = {"background.force_density": 0}
+    out = {"background.force_density": 0, "background.frame_force_density": 0}
     for b in m.bearings:
         out.update({f"bearings.{b}.surface.{k}": 0 for k in ("waviness", "roughness", "ball_size_spread")})
         out[f"bearings.{b}.cage_slip"] = 0

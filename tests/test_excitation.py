@@ -12,7 +12,7 @@ from datagen.sim.simulate import default_scenario, sensor_rows, simulate
 
 BEARINGS = ("de", "nde")
 SILENT = {  # the bearing rig with every excitation off and a rigid, noiseless measurement chain
-    "background.force_density": 0, "motor.magnetic_pull": 0, "motor.bar_pass_force": 0, "motor.torque_ripple": 0,
+    "background.force_density": 0, "background.frame_force_density": 0, "motor.magnetic_pull": 0, "motor.bar_pass_force": 0, "motor.torque_ripple": 0,
     "motor.rated_speed_drop": 0, "shafts.rotor.unbalance": 0, "shafts.rotor.misalignment_force": 0,
     "sensors.de_accel.path.n_modes": 0, "sensors.de_accel.path.housing.n_modes": 0,
     "sensors.de_accel.mount_frequency": None, "sensors.de_accel.highpass": 0,
@@ -290,3 +290,28 @@ def test_a_ball_defect_off_the_rolling_track_never_strikes(latitude_deg, strikes
     assert (rec.checks["fault_visibility"] > 0.1) == strikes
     if not strikes:
         assert np.array_equal(rec.primary, simulate(m, default_scenario(m), 0.5, seed=2).primary)
+
+
+def test_frame_background_gives_the_linearised_models_random_response():
+    """White forces of density ``S`` (N/sqrt(Hz)) on the casing modes: the sensor's PSD is
+    ``S^2 sum_j |w^2 c (K - w^2 M + i w C)^-1 e_j|^2`` over the casing DOFs ``j`` (random vibration of the
+    linearised model), band by band."""
+    from scipy.signal import welch
+    density = 0.05
+    m = rig(**{"background.frame_force_density": density})
+    rec = simulate(m, default_scenario(m), 2.0, seed=4)
+    op = rec.diagnostics["operating_point"]
+    f, p = welch(rec.primary, rec.fs, nperseg=4096)
+    M = np.diag(op.model.M) if op.model.M.ndim == 1 else op.model.M
+    row = sensor_rows(m, op.model)[0]
+    frame = [op.model.index(d) for d in op.model.dofs if d.startswith("casing.")]
+    assert len(frame) == len(m.casing.modes) > 0
+    for lo, hi in ((200, 400), (400, 800), (800, 1600)):
+        band = (f >= lo) & (f < hi)
+        expected = np.mean([density**2 * sum(abs(w**2 * (row @ np.linalg.solve(op.K0 - w**2 * M + 1j * w * op.C0,
+                                                                               np.eye(len(M))[:, j]))) ** 2
+                                              for j in frame) for w in 2 * np.pi * f[band]])
+        assert np.mean(p[band]) == pytest.approx(expected, rel=0.15), (lo, hi)  # Welch: about 5 % rms per band
+    flat = dataclasses.replace(m, casing=dataclasses.replace(m.casing, modes=()))
+    with pytest.raises(ValueError, match="background.frame_force_density: the model has no casing modes"):
+        simulate(flat, default_scenario(flat), 0.1)

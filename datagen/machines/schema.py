@@ -241,10 +241,14 @@ class Motor:
 
 @dataclass(frozen=True)
 class Background:
-    """Broadband structural excitation (flow, fans, foundation): white forces of this density on each
-    bearing pedestal, x and y, so that their spectrum carries the structure's resonances."""
+    """Broadband structural excitation (flow, fans, foundation): white forces of ``force_density`` on
+    each bearing pedestal, x and y, so that their spectrum carries the structure's resonances, and of
+    ``frame_force_density`` on each casing (frame) mode: the motor, coupling and floor shaking the frame
+    the housings stand on, which reaches the sensor through the pedestals below their resonance (its
+    share of the spectrum falls above them, where the pedestal force's rises)."""
 
     force_density: float = 0.0  # N/sqrt(Hz)
+    frame_force_density: float = 0.0  # N/sqrt(Hz)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ random processes of the bearing kinematics; each evaluated per block of steps wi
 * An induction motor: the magnetic pull at twice line frequency, the rotor-bar passing force at
   ``rotor_bars`` times the shaft speed (both vertical), a torque ripple at twice line frequency in
   proportion to the load, and the speed falling with load torque (slip).
-* Structural background: white forces on every bearing pedestal.
+* Structural background: white forces on every bearing pedestal and on every casing (frame) mode.
 * The cage phase walks at random (cumulative slip: ball-pass intervals jitter by ``slip``), and a
   ball defect meets a race only while the wandering spin axis brings it into the contact.
 
@@ -85,11 +85,12 @@ class Excitation:
 
 
 class WhiteForce:
-    """Independent white Gaussian forces of ``density`` (N/sqrt(Hz)) at sample rate ``fs``; consecutive
-    blocks share their end points (a block of ``n`` values starts with the last of the previous one)."""
+    """Independent white Gaussian forces of ``density`` (N/sqrt(Hz), one or one per channel) at sample
+    rate ``fs``; consecutive blocks share their end points (a block of ``n`` values starts with the last
+    of the previous one)."""
 
-    def __init__(self, density: float, fs: float, n_channels: int, rng: np.random.Generator):
-        self.std, self.n, self.rng = density * math.sqrt(fs / 2.0), n_channels, rng
+    def __init__(self, density, fs: float, n_channels: int, rng: np.random.Generator):
+        self.std, self.n, self.rng = np.asarray(density, float) * math.sqrt(fs / 2.0), n_channels, rng
         self.last = self.std * rng.standard_normal(n_channels)
 
     def block(self, n: int) -> np.ndarray:
@@ -153,15 +154,21 @@ def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float,
             lambda t, th, w, a, load: [load * np.cos(2 * np.pi * two_fl * t + p3)])
     n_det = len(cols)
     background = None
-    if machine.background.force_density > 0:
-        for b in machine.bearings:
-            for d in "xy":
-                v = np.zeros(len(model.dofs))
-                v[model.index(f"{b}.pedestal.{d}")] = 1.0
-                cols.append(v)
-                names.append(f"background.{b}.{d}")
-        background = OnClock(WhiteForce(machine.background.force_density, BACKGROUND_CLOCK, len(cols) - n_det, rng),
-                             BACKGROUND_CLOCK, t0)
+    bg = machine.background
+    points = [(f"{b}.pedestal.{d}", bg.force_density) for b in machine.bearings for d in "xy" if bg.force_density > 0]
+    if bg.frame_force_density > 0:
+        frame = [d for d in model.dofs if d.startswith("casing.")]
+        if not frame:
+            raise ValueError("background.frame_force_density: the model has no casing modes (casing.modes) to drive")
+        points += [(dof, bg.frame_force_density) for dof in frame]
+    if points:
+        density = np.array([p[1] for p in points])
+        for dof, _ in points:
+            v = np.zeros(len(model.dofs))
+            v[model.index(dof)] = 1.0
+            cols.append(v)
+            names.append(f"background.{dof}")
+        background = OnClock(WhiteForce(density, BACKGROUND_CLOCK, len(points), rng), BACKGROUND_CLOCK, t0)
     B = np.column_stack(cols) if cols else np.zeros((len(model.dofs), 0))
     return Excitation(B, names, terms, background, n_det)
 

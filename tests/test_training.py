@@ -108,7 +108,8 @@ def test_checkpoints_from_before_the_input_options_still_work(trained, tiny, tmp
     for key in ("input", "band", "nperseg", "target", "adapt", "adapt_weight", "task", "target_column", "augment"):
         del last["config"][key]
     torch.save(last, run / "last.pt")
-    assert tr.train(run, resume=True, epochs=2, progress=False)["epochs_run"] == 2
+    resumed = tr.train(run, resume=True, epochs=2, progress=False)
+    assert resumed["epochs_run"] == 2 and resumed["config"]["augment"] == []  # as runs were before the option
 
 
 def test_resume_equals_uninterrupted(tiny, tmp_path):

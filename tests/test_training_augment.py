@@ -94,3 +94,17 @@ def test_train_refuses_augment_where_it_does_not_apply(tmp_path):
         tr.train(tmp_path / "r", data="unused", model="mlp", augment=["noise"], progress=False)
     with pytest.raises(ValueError, match="augment: unknown"):
         tr.train(tmp_path / "r", data="unused", augment=["tilt"], progress=False)
+    with pytest.raises(ValueError, match="augment: 'none' stands alone"):
+        tr.train(tmp_path / "r", data="unused", augment=["none", "path"], progress=False)
+
+
+@pytest.mark.parametrize("options, expected", [
+    ({}, ["path", "noise", "polarity"]),  # the default on raw windows with a signal model
+    ({"augment": ["none"]}, []),
+    ({"augment": ["polarity", "path"]}, ["path", "polarity"]),
+    ({"input": "envelope"}, []),  # where it does not apply the default is none
+    ({"model": "mlp"}, []),
+])
+def test_the_default_augments_raw_windows_only(tmp_path, options, expected):
+    cfg, _ = tr._config(tmp_path / "r", False, {"data": "unused", **options})
+    assert cfg["augment"] == expected

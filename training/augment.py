@@ -113,9 +113,15 @@ def standardise(x: torch.Tensor) -> torch.Tensor:
 
 
 def check_augments(names) -> tuple[str, ...]:
+    """The augmentations ``names`` in :data:`AUGMENTS` order; ``["none"]`` is none of them."""
+    names = list(names)
+    if "none" in names:
+        if len(names) > 1:
+            raise ValueError(f"augment: 'none' stands alone, not with {', '.join(n for n in names if n != 'none')}")
+        return ()
     unknown = [n for n in names if n not in AUGMENTS]
     if unknown:
-        raise ValueError(f"augment: unknown {', '.join(map(repr, unknown))} (known: {', '.join(AUGMENTS)})")
+        raise ValueError(f"augment: unknown {', '.join(map(repr, unknown))} (known: {', '.join(AUGMENTS)}, or none)")
     return tuple(n for n in AUGMENTS if n in names)
 
 

@@ -62,7 +62,7 @@ DEFAULTS = {
     "fs": None, "features": None, "patience": 10, "seed": 0, "train_split": "train", "val_split": "validation",
     "test_split": "test", "device": "auto", "workers": 0, "checksums": True, "input": "raw", "band": None,
     "nperseg": 128, "target": None, "adapt": None, "adapt_weight": 1.0, "task": "classification",
-    "target_column": None, "augment": [],
+    "target_column": None, "augment": None,
 }
 TASKS = ("classification", "regression")
 RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers", "checksums")
@@ -116,6 +116,8 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         small = [k for k in ("epochs", "patience", "batch_size", "window") if cfg[k] < 1]
         if small:
             raise ValueError(f"train: {', '.join(small)} must be at least 1")
+        if cfg["augment"] is None:  # by default every augmentation where it applies
+            cfg["augment"] = list(AUGMENTS) if _augmentable(cfg) else []
         _check_options(cfg)
         cfg["hop"] = cfg["hop"] or max(1, cfg["window"] // 2)
         cfg["columns"] = list(cfg["columns"])
@@ -125,7 +127,7 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
     if not last.exists():
         raise FileNotFoundError(f"{last}: no run to resume")
     state = load_checkpoint(last, "cpu", RESUME_STATE)
-    cfg = DEFAULTS | state["config"]  # a run from before an option existed ran with its default
+    cfg = DEFAULTS | {"augment": []} | state["config"]  # a run from before an option existed ran with its default
     changed = [k for k, v in options.items() if k not in RESUME_MAY_CHANGE and v != cfg[k]]
     if changed:
         raise ValueError(f"--resume: {', '.join(changed)} differ from the run in {out} (only "
@@ -158,15 +160,17 @@ def _check_options(cfg: dict) -> None:
             raise ValueError(f"adapt: the {model} baseline has no batch norm or features to adapt; use a signal model")
         if cfg["adapt_weight"] < 0:
             raise ValueError(f"adapt_weight: at least 0, not {cfg['adapt_weight']}")
-    if cfg["augment"]:
-        check_augments(cfg["augment"])
-        if model not in SIGNAL_MODELS or kind != "raw":
-            raise ValueError(f"augment: raw windows only (--input raw with a signal model), not {model} on --input {kind}")
+    if check_augments(cfg["augment"]) and not _augmentable(cfg):
+        raise ValueError(f"augment: raw windows only (--input raw with a signal model), not {model} on --input {kind}")
     if cfg["task"] not in TASKS:
         raise ValueError(f"task: one of {', '.join(TASKS)}, not {cfg['task']!r}")
     if (cfg["task"] == "regression") != (cfg["target_column"] is not None):
         raise ValueError("target_column: --task regression needs --target-column COLUMN (e.g. fault_size_mm), "
                          "and only a regression has one")
+
+
+def _augmentable(cfg: dict) -> bool:
+    return cfg["model"] in SIGNAL_MODELS and cfg["input"] == "raw"
 
 
 def _model_rate(ds: storage.Dataset, cfg: dict) -> float | None:
@@ -416,8 +420,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="--input envelope: the demodulation "
                    "band, Hz (orders with --order-domain; default: chosen per window by the fast kurtogram)")
     p.add_argument("--nperseg", type=int, help=f"--input logspec: frame length, samples (default {DEFAULTS['nperseg']}, hop half of it)")
-    p.add_argument("--augment", nargs="+", choices=AUGMENTS, help="raw input: random nuisances drawn per training "
-                   "window (training.augment): path (a random transfer path), noise (white, 10-40 dB SNR), polarity")
+    p.add_argument("--augment", nargs="+", choices=(*AUGMENTS, "none"), help="raw input: random nuisances drawn per "
+                   "training window (training.augment): path (a random transfer path), noise (white, 10-40 dB SNR), "
+                   "polarity (default all three with a signal model on raw windows; none to train without)")
     p.add_argument("--target", metavar="DIR_OR_URL", help="unlabelled target data (every split; labels never read) for --adapt")
     p.add_argument("--adapt", choices=ADAPT, help="domain adaptation to --target: adabn (target batch-norm "
                    "statistics), coral (Deep CORAL feature alignment) or dann (domain-adversarial)")

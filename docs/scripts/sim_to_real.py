@@ -180,7 +180,8 @@ def main(argv=None) -> int:
     p.add_argument("--input", default="raw", help="training.train --input (default %(default)s)")
     p.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), help="training.train --band (envelope)")
     p.add_argument("--order-domain", type=int, metavar="N", help="training.train --order-domain")
-    p.add_argument("--augment", nargs="+", metavar="NAME", help="training.train --augment (path, noise, polarity)")
+    p.add_argument("--augment", nargs="+", metavar="NAME", help="training.train --augment (path, noise, polarity; "
+                   "none to train without; default training.train's: all three on raw windows)")
     p.add_argument("--adapt", choices=("adabn", "coral", "dann"), help="adapt to the measured recordings, unlabelled")
     p.add_argument("--adapt-on", nargs="+", metavar="GLOB", help="with --adapt: adapt to these measured files "
                    "(e.g. '*_3.mat') instead of the test files themselves")
@@ -243,7 +244,7 @@ def main(argv=None) -> int:
     for r in csv.DictReader(open(eval_dir / "predictions.csv")):
         print(f"  {r['sample_id']}: {r['true']} -> {r['predicted']} ({float(r['probability']):.2f}, {r['windows']} windows)")
     summary = {"source": a.source, "simulated": str(sim), "measured": str(real), "input": a.input, "adapt": a.adapt,
-               "augment": a.augment, "seed": a.seed, "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
+               "augment": val["config"]["augment"], "seed": a.seed, "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
                "window": {"balanced_accuracy": m["balanced_accuracy"], "accuracy": m["accuracy"],
                           "per_class_recall": m["per_class_recall"], "confusion_matrix": m["confusion_matrix"]},
                "recording": {"balanced_accuracy": m["recording"]["balanced_accuracy"], "accuracy": m["recording"]["accuracy"],

@@ -13,6 +13,15 @@ the stated 10.22 mV/(m/s^2) (an assumption: the data set does not state the unit
         --manifest-out WORK/uestc_calibrated_faults.yaml --report WORK/report --jobs 2
 
 and ``datagen validate`` of the manifest. Each step is skipped when its output is in ``--work``.
+
+With ``--classes-from MANIFEST`` (e.g. ``manifests/uestc_bearing_sim.yaml``) it also writes
+``WORK/uestc_calibrated_sim.yaml``: the calibrated manifest with MANIFEST's classes, counts, signal
+and seed, and what healthy recordings cannot show, which sets the faults' signature: MANIFEST's
+``radial_load_n`` and ``load_nm`` and its randomized bearing clearance and slips
+(:data:`FAULT_SIDE`). Everything the calibration fitted (path, background, surfaces, shaft orders)
+stays as fitted; MANIFEST's other randomization (drawn path and housing modes, pedestal, casing) is
+left out, as the fitted modes replace it. Build it with ``datagen build`` and score it with
+``docs/scripts/sim_to_real.py uestc --sim ... --healthy-second-half`` (docs/sim2real.md).
 """
 from __future__ import annotations
 
@@ -24,9 +33,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import yaml
+
 REPO = Path(__file__).resolve().parents[2]
 HEALTHY = re.compile(r"^N_(\d+)_(\d+)\.mat$")
 SCALE = 1 / 10.22e-3  # m/s^2 per volt: the stated 10.22 mV/(m/s^2)
+FAULT_SIDE = (re.compile(r"^bearings\.[^.]+\.(radial_clearance|slip|cage_slip)$"),)
 
 
 def run(cmd: list) -> None:
@@ -36,6 +48,21 @@ def run(cmd: list) -> None:
     subprocess.run([str(c) for c in cmd], check=True, env=env, cwd=REPO)
 
 
+def with_classes(calibrated: dict, faults: dict) -> dict:
+    """The calibrated manifest with ``faults``' classes, counts, signal and seed, its load and radial load,
+    and its randomized parameters of :data:`FAULT_SIDE`."""
+    out = {**calibrated, "name": "uestc_calibrated_sim", "output": "datasets/uestc_calibrated_sim"}
+    for key in ("seed", "signal", "samples_per_class", "classes", "min_fault_visibility"):
+        if key in faults:
+            out[key] = faults[key]
+    conditions = faults.get("operating_conditions", {})
+    out["operating_conditions"] = {**calibrated["operating_conditions"],
+                                   **{k: conditions[k] for k in ("load_nm", "radial_load_n") if k in conditions}}
+    out["randomize"] = {**calibrated.get("randomize", {}),
+                        **{k: v for k, v in faults.get("randomize", {}).items() if any(r.match(k) for r in FAULT_SIDE)}}
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--data", type=Path, required=True, help="your clone of the UESTC Bearing Dataset")
@@ -43,6 +70,8 @@ def main(argv=None) -> int:
     p.add_argument("--half", choices=("first", "all"), default="first", help="import the first half of each file "
                    "(default) or all of it")
     p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--classes-from", type=Path, metavar="MANIFEST", help="also write WORK/uestc_calibrated_sim.yaml "
+                   "with this manifest's classes and fault-side ranges")
     a = p.parse_args(argv)
     from scipy.io import loadmat
 
@@ -69,6 +98,11 @@ def main(argv=None) -> int:
          "--manifest-out", manifest, "--report", a.work / "report", "--jobs", a.jobs])
     run([sys.executable, "-m", "datagen.cli", "validate", manifest])
     print((a.work / "report" / "calibration.md").read_text())
+    if a.classes_from:
+        sim = a.work / "uestc_calibrated_sim.yaml"
+        sim.write_text(yaml.safe_dump(with_classes(yaml.safe_load(manifest.read_text()),
+                                                   yaml.safe_load(a.classes_from.read_text())), sort_keys=False))
+        run([sys.executable, "-m", "datagen.cli", "validate", sim])
     return 0
 
 

@@ -127,28 +127,49 @@ def _write_listing(listing: Path, rows: list[dict]) -> None:
         w.writerows(rows)
 
 
-def segment_listing(listing: Path, out: Path, seconds: float, per_file: int, fs_key: str, key: str) -> Path:
-    """Cut every recording of ``listing`` into up to ``per_file`` pieces of ``seconds``, evenly spread
-    over the file, saved as .npy (raw values: the import applies the same scale); returns their listing."""
+def _signal(r: dict, fs_key: str, key: str):
     from datagen.dataset.importers import pick_signal, read_variables
 
+    variables, _, _ = read_variables(r["file"])
+    x, _ = pick_signal(variables, key, None, r["file"])
+    return x, float(np.ravel(variables[fs_key])[0])
+
+
+def _save_piece(r: dict, x, start: int, n: int, fs: float, path: Path) -> dict:
+    """``x[start:start + n]`` saved as ``path`` (.npy, raw values: the import applies the scale); its listing row."""
+    np.save(path, np.asarray(x[start:start + n], np.float64))
+    return {"file": str(path), "label": r["label"], "fault_type": r["fault_type"], "speed_hz": r["speed_hz"],
+            "fs_hz": fs, "sample_id": path.stem, "start_s": start / fs}
+
+
+def segment_listing(listing: Path, out: Path, seconds: float, per_file: int, fs_key: str, key: str) -> Path:
+    """Cut every recording of ``listing`` into up to ``per_file`` pieces of ``seconds``, evenly spread
+    over the file, saved as .npy; returns their listing."""
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for r in csv.DictReader(open(listing)):
-        variables, _, _ = read_variables(r["file"])
-        x, _ = pick_signal(variables, key, None, r["file"])
-        fs = float(np.ravel(variables[fs_key])[0])
+        x, fs = _signal(r, fs_key, key)
         n = int(round(seconds * fs))
         k = min(per_file, len(x) // n)
         for j, start in enumerate(np.linspace(0, len(x) - n, k).astype(int) if k > 1 else [0][:k]):
-            stem = Path(r["file"]).stem
-            path = out / f"{stem}_seg{j}.npy"
-            np.save(path, np.asarray(x[start:start + n], np.float64))
-            rows.append({"file": str(path), "label": r["label"], "fault_type": r["fault_type"],
-                         "speed_hz": r["speed_hz"], "fs_hz": fs, "sample_id": path.stem, "start_s": start / fs})
+            rows.append(_save_piece(r, x, start, n, fs, out / f"{Path(r['file']).stem}_seg{j}.npy"))
     seg_listing = out / "listing.csv"
     _write_listing(seg_listing, rows)
     return seg_listing
+
+
+def second_half_listing(listing: Path, out: Path, fs_key: str, key: str) -> Path:
+    """The recordings of ``listing``, each healthy one cut to its second half (its first half calibrated
+    the machine: docs/scripts/calibrate_uestc.py), saved as .npy; returns their listing."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for r in csv.DictReader(open(listing)):
+        x, fs = _signal(r, fs_key, key)
+        start = len(x) // 2 if r["label"] == "healthy" else 0
+        rows.append(_save_piece(r, x, start, len(x) - start, fs, out / f"{Path(r['file']).stem}.npy"))
+    half_listing = out / "listing.csv"
+    _write_listing(half_listing, rows)
+    return half_listing
 
 
 def print_metrics(title: str, m: dict) -> None:
@@ -186,6 +207,8 @@ def main(argv=None) -> int:
     p.add_argument("--adapt-on", nargs="+", metavar="GLOB", help="with --adapt: adapt to these measured files "
                    "(e.g. '*_3.mat') instead of the test files themselves")
     p.add_argument("--scale", type=float, help="signal factor to m/s^2 (default: UESTC 1/10.22e-3, MFPT 9.80665)")
+    p.add_argument("--healthy-second-half", action="store_true", help="measured healthy recordings: their "
+                   "second halves only (for a machine calibrated on their first halves, docs/scripts/calibrate_uestc.py)")
     p.add_argument("--no-realism", action="store_true", help="skip datagen realism")
     p.add_argument("--segment", type=float, default=1.0, help="length of the measured pieces for realism, s "
                    "(default %(default)s, the simulated recordings' length)")
@@ -210,8 +233,11 @@ def main(argv=None) -> int:
         print(f"measured recordings under {a.data}:")
         n = (uestc_listing if a.source == "uestc" else mfpt_listing)(a.data, listing, include)
         print(f"  {n} files")
-        run(datagen + ["import", "--list", listing, "--out", out, "--name", f"{a.source}_measured" + ("_target" if out != real else ""), "--key", key,
-                       "--fs-key", fs_key, "--load-nm", "0", "--scale", scale])
+        reading = ["--key", key, "--fs-key", fs_key]
+        if a.healthy_second_half:
+            listing, reading = second_half_listing(listing, out.parent / f"{out.name}_halves", fs_key, key), []
+        run(datagen + ["import", "--list", listing, "--out", out, "--name", f"{a.source}_measured" + ("_target" if out != real else ""),
+                       *reading, "--load-nm", "0", "--scale", scale])
 
     measured(real, work / "listing.csv", a.include)
     target = real
@@ -244,7 +270,7 @@ def main(argv=None) -> int:
     for r in csv.DictReader(open(eval_dir / "predictions.csv")):
         print(f"  {r['sample_id']}: {r['true']} -> {r['predicted']} ({float(r['probability']):.2f}, {r['windows']} windows)")
     summary = {"source": a.source, "simulated": str(sim), "measured": str(real), "input": a.input, "adapt": a.adapt,
-               "augment": val["config"]["augment"], "seed": a.seed, "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
+               "augment": val["config"]["augment"], "healthy_second_half": a.healthy_second_half, "seed": a.seed, "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
                "window": {"balanced_accuracy": m["balanced_accuracy"], "accuracy": m["accuracy"],
                           "per_class_recall": m["per_class_recall"], "confusion_matrix": m["confusion_matrix"]},
                "recording": {"balanced_accuracy": m["recording"]["balanced_accuracy"], "accuracy": m["recording"]["accuracy"],

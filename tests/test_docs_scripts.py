@@ -1,0 +1,59 @@
+"""The pure parts of the scripts the docs run (docs/scripts): they need public data to run whole, which
+users' clones do not have, so their pieces are checked on synthetic input."""
+import csv
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.io import savemat
+
+SCRIPTS = Path(__file__).resolve().parents[1] / "docs" / "scripts"
+
+
+def _script(name: str):
+    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_calibrated_manifest_takes_the_classes_and_only_the_fault_side_ranges():
+    cal = _script("calibrate_uestc")
+    calibrated = {"name": "c", "seed": 0, "classes": [{"name": "healthy", "type": "healthy"}],
+                  "operating_conditions": {"speed_hz": {"uniform": [12, 27]}, "load_nm": {"uniform": [0, 0.1]}},
+                  "randomize": {"sensors.accel.path.modes.0.frequency": {"uniform": [700, 900]},
+                                "background.force_density": {"log_uniform": [1e-4, 5e-4]}}}
+    faults = {"seed": 2025, "samples_per_class": 80, "classes": [{"name": "ball", "type": "bearing_ball"}],
+              "operating_conditions": {"speed_hz": {"uniform": [13, 25.5]}, "radial_load_n": {"log_uniform": [10, 400]}},
+              "randomize": {"bearings.*.radial_clearance": {"uniform": ["-1 um", "5 um"]},
+                            "bearings.test.slip": {"uniform": [0.005, 0.02]},
+                            "sensors.*.path.n_modes": {"choice": [6, 9]},
+                            "background.force_density": {"log_uniform": [3e-4, 3e-3]},
+                            "bearings.*.surface.roughness": {"log_uniform": ["0.0003 um", "0.003 um"]}}}
+    out = cal.with_classes(calibrated, faults)
+    assert out["classes"] == faults["classes"] and out["seed"] == 2025 and out["samples_per_class"] == 80
+    assert out["operating_conditions"] == {"speed_hz": {"uniform": [12, 27]}, "load_nm": {"uniform": [0, 0.1]},
+                                           "radial_load_n": {"log_uniform": [10, 400]}}  # the fitted speeds stay
+    assert out["randomize"] == {**calibrated["randomize"], "bearings.*.radial_clearance": {"uniform": ["-1 um", "5 um"]},
+                                "bearings.test.slip": {"uniform": [0.005, 0.02]}}  # fitted values not overridden
+    assert calibrated["classes"] == [{"name": "healthy", "type": "healthy"}]  # inputs untouched
+
+
+def test_the_test_set_holds_only_the_healthy_recordings_second_halves(tmp_path):
+    s2r = _script("sim_to_real")
+    x = np.arange(1001.0)
+    rows = []
+    for name, label in (("N_1000_1", "healthy"), ("I_1000_1", "inner_race")):
+        savemat(tmp_path / f"{name}.mat", {"Data": x[:, None], "SampleFrequency": 20000.0})
+        rows.append({"file": str(tmp_path / f"{name}.mat"), "label": label, "fault_type": label, "speed_hz": "16.7"})
+    listing = tmp_path / "listing.csv"
+    with open(listing, "w", newline="") as f:
+        w = csv.DictWriter(f, list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    out = list(csv.DictReader(open(s2r.second_half_listing(listing, tmp_path / "halves", "SampleFrequency", "Data"))))
+    assert [r["sample_id"] for r in out] == ["N_1000_1", "I_1000_1"]
+    healthy, inner = (np.load(r["file"]) for r in out)
+    assert np.array_equal(healthy, x[500:]) and np.array_equal(inner, x)  # disjoint from a first half [0, 500)
+    assert float(out[0]["start_s"]) == pytest.approx(500 / 20000) and float(out[1]["start_s"]) == 0

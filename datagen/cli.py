@@ -216,6 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="most transfer-path modes fitted (default: %(default)s)")
     cal.add_argument("--jobs", type=_positive_int, metavar="N", help="parallel simulations (default: all cores)")
     cal.add_argument("--seed", type=_non_negative_int, default=0, metavar="N", help="simulation seed (default: 0)")
+    cal.add_argument("--quiet", action="store_true", help="no progress bar")
     cal.set_defaults(command=_calibrate)
 
     imp = commands.add_parser(
@@ -297,7 +298,8 @@ def _calibrate(args: argparse.Namespace) -> int:
     fault, overrides = _split_settings(args.settings)
     if fault:
         raise ValueError(f"--set fault.{next(iter(fault))}: calibration fits a machine; it takes no fault fields")
-    c = calibrate(args.measured, args.machine, overrides, args.unlabelled, args.seed, args.jobs, args.max_modes)
+    c = calibrate(args.measured, args.machine, overrides, args.unlabelled, args.seed, args.jobs, args.max_modes,
+                  progress=not args.quiet)
     date = datetime.datetime.now(datetime.timezone.utc).date().isoformat()
     try:
         machine = write_outputs(c, args.machine, str(args.measured), args.out, args.manifest_out, date, args.margin)

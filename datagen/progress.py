@@ -1,7 +1,7 @@
-"""The progress bars of the commands (tqdm, on stderr): one look for ``build``, ``verify``, ``report`` and
-``import``; ``enabled=False`` (the commands' ``--quiet``) turns a bar off. A bar shows only once its work
-has lasted ``DELAY_S`` (quick commands and early errors print none), and one stopped by an error clears
-its line, so that the error stays the one line on stderr."""
+"""The progress bars of the commands (tqdm, on stderr): one look for ``build``, ``verify``, ``report``,
+``import``, ``realism`` and ``calibrate``; ``enabled=False`` (the commands' ``--quiet``) turns a bar
+off. A bar shows only once its work has lasted ``DELAY_S`` (quick commands and early errors print
+none), and one stopped by an error clears its line, so that the error stays the one line on stderr."""
 from __future__ import annotations
 
 from tqdm.auto import tqdm

@@ -253,3 +253,13 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(case, message, capsys,
     assert stdout == "" and tree(tmp_path) == before
     if case == "missing":
         assert str(tmp_path / "nope") in err
+
+
+def test_cli_calibrate_shows_its_progress(measured, tmp_path, capsys, monkeypatch):
+    """A bar over the structure's simulations (two passes per recording) and the fits (the joint one and
+    each recording's): 2 x 2 + 3 steps for two recordings."""
+    from datagen import progress
+
+    monkeypatch.setattr(progress, "DELAY_S", 0)  # the bar shows at once
+    code, _, err = run(capsys, "calibrate", str(measured), *BASE, "--out", str(tmp_path / "m.yaml"), "--jobs", "2")
+    assert code == 0 and "calibrate" in err and "7/7" in err

@@ -20,6 +20,7 @@ import numpy as np
 from ..dataset.storage import open_dataset
 from ..diagnostics.realism import class_keys
 from ..machines.load import MachineError, load_machine
+from ..progress import progress as bar_of
 from ..sim.scenario import LoadProfile, Scenario, SpeedProfile
 from ..sim.simulate import Settings, simulate
 from .background import line_amplitudes
@@ -170,15 +171,23 @@ def simulate_healthy(machine, rec: Measured, duration_s: float, seed) -> np.ndar
     return next(iter(out.accel.values()))
 
 
-def simulate_recordings(machine, recordings, seed: int, jobs: int) -> list[np.ndarray]:
-    """:func:`simulate_healthy` for each recording (at most MAX_SIMULATED_S long), on ``jobs`` processes."""
+def simulate_recordings(machine, recordings, seed: int, jobs: int, bar=None) -> list[np.ndarray]:
+    """:func:`simulate_healthy` for each recording (at most MAX_SIMULATED_S long), on ``jobs`` processes;
+    ``bar`` (a progress bar) advances by one per recording."""
     tasks = [(machine, r, min(len(r.x) / r.fs, MAX_SIMULATED_S), np.random.SeedSequence([seed, i]))
              for i, r in enumerate(recordings)]
     if jobs == 1 or len(tasks) == 1:
-        return [simulate_healthy(*t) for t in tasks]
-    from joblib import Parallel, delayed
+        results = (simulate_healthy(*t) for t in tasks)
+    else:
+        from joblib import Parallel, delayed
 
-    return Parallel(n_jobs=jobs, backend="loky")(delayed(simulate_healthy)(*t) for t in tasks)
+        results = Parallel(n_jobs=jobs, backend="loky", return_as="generator")(delayed(simulate_healthy)(*t) for t in tasks)
+    out = []
+    for y in results:
+        out.append(y)
+        if bar is not None:
+            bar.update()
+    return out
 
 
 def _amplitudes(x, fs, targets) -> np.ndarray:
@@ -199,10 +208,11 @@ def line_frequency_of(recordings) -> float | None:
 
 
 def calibrate(measured, machine: str, overrides: dict | None = None, unlabelled: bool = False, seed: int = 0,
-              jobs: int | None = None, max_modes: int = MAX_MODES) -> Calibration:
+              jobs: int | None = None, max_modes: int = MAX_MODES, progress: bool = False) -> Calibration:
     """Calibrate ``machine`` (preset name or YAML file, with dotted ``overrides``: the known facts) to
-    the recordings of the dataset ``measured``. Raises ValueError naming the problem (no dataset, no
-    healthy recording, a bad override, a sample rate that contradicts the recordings')."""
+    the recordings of the dataset ``measured``, with a progress bar over its simulations and fits when
+    ``progress``. Raises ValueError naming the problem (no dataset, no healthy recording, a bad
+    override, a sample rate that contradicts the recordings')."""
     overrides = dict(overrides or {})
     try:
         base = load_machine(machine, overrides)
@@ -221,19 +231,26 @@ def calibrate(measured, machine: str, overrides: dict | None = None, unlabelled:
     base = load_machine(machine, {**overrides, "operating.fs_out": fs})
     sensor = next(iter(base.sensors))
     jobs = jobs or os.cpu_count() or 1
-    simulated = simulate_recordings(structure_machine(base, sensor), recordings, seed, jobs)
-    random_only = simulate_recordings(structure_machine(base, sensor, periodic=False), recordings, seed, jobs)
-    spectra = []
-    for r, y, z in zip(recordings, simulated, random_only):
-        n = segment_length(fs, min(len(r.x), len(y)))
-        f, measured_psd = psd(r.x, fs, n)
-        full, random = psd(y, fs, n)[1], psd(z, fs, n)[1]
-        spectra.append(Spectra(f, measured_psd, random, fs, np.maximum(full - random, 0.0)))
-    band = (FIT_LOW_HZ, Settings().passband * fs)
-    joint = fit_path(spectra, band, max_modes)
-    each = [joint] if len(spectra) == 1 else [
-        fit_path([s], band, start=PathFit(joint.modes, joint.scales[i:i + 1], joint.backgrounds[i:i + 1], 0.0))
-        for i, s in enumerate(spectra)]
+    n_fits = 1 if len(recordings) == 1 else 1 + len(recordings)  # the joint fit, then each recording's
+    with bar_of(total=2 * len(recordings) + n_fits, desc="calibrate", unit="step", enabled=progress) as bar:
+        simulated = simulate_recordings(structure_machine(base, sensor), recordings, seed, jobs, bar)
+        random_only = simulate_recordings(structure_machine(base, sensor, periodic=False), recordings, seed, jobs, bar)
+        spectra = []
+        for r, y, z in zip(recordings, simulated, random_only):
+            n = segment_length(fs, min(len(r.x), len(y)))
+            f, measured_psd = psd(r.x, fs, n)
+            full, random = psd(y, fs, n)[1], psd(z, fs, n)[1]
+            spectra.append(Spectra(f, measured_psd, random, fs, np.maximum(full - random, 0.0)))
+        band = (FIT_LOW_HZ, Settings().passband * fs)
+        joint = fit_path(spectra, band, max_modes)
+        bar.update()
+        each = [joint]
+        if len(spectra) > 1:
+            each = []
+            for i, s in enumerate(spectra):
+                each.append(fit_path([s], band, start=PathFit(joint.modes, joint.scales[i:i + 1],
+                                                              joint.backgrounds[i:i + 1], 0.0)))
+                bar.update()
     line = line_frequency_of(recordings)
     harmonics = [k * line for k in range(1, MAX_HARMONICS + 1) if k * line < 0.45 * fs] if line else []
     tones = [Tones(_amplitudes(r.x, fs, harmonics) if line else np.zeros((2, 0)),

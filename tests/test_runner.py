@@ -106,6 +106,19 @@ def test_dask_cluster_gives_the_same_bytes(capsys, tmp_path, reference):
     assert_same_files(tmp_path / "dask", reference)
 
 
+def test_a_dask_worker_too_small_for_a_task_is_refused_before_anything_is_written(capsys, tmp_path):
+    """The memory check on a Dask cluster: a task gets its worker's memory limit over the worker's threads.
+    One worker of 800 MiB with two threads leaves 400 MiB a task, below the model alone
+    (``memory.MODEL_BYTES``, 512 MiB): refused, naming the Dask worker, and nothing written."""
+    distributed = require("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True, memory_limit="800MiB",
+                                  dashboard_address=None) as cluster:
+        code, _, err = build(capsys, TINY, tmp_path / "ds", "--backend", "dask", "--scheduler", cluster.scheduler_address)
+    assert code == 2 and err.count("\n") == 1, err
+    assert "0.4 GiB are available to a task of the smallest Dask worker; shorten signal.duration_s" in err
+    assert not (tmp_path / "ds").exists()
+
+
 # ------------------------------------------------------------------------------------- interruption
 
 

@@ -96,7 +96,8 @@ def machine_sources(c: Calibration, machine_name: str, values: dict, date: str) 
     fit = f"fitted to {n} recording{'s' * (n != 1)}, {date}, residual {r:.2f} dB"
     broadband = "broadband level of the PSD fit: the structure's random excitations scaled together"
     how = {"path": "transfer-path modes fitted to the PSD", "noise_floor": "white floor of the PSD fit",
-           "force_density": broadband, "frame_force_density": broadband, "waviness": broadband, "roughness": broadband, "ball_size_spread": broadband,
+           **dict.fromkeys(("force_density", "frame_force_density", "waviness", "roughness", "ball_size_spread"),
+                           broadband),
            "unbalance": "1X line over the simulated 1X", "misalignment_force": "2X line over the simulated 2X"}
     for path in values:
         if path.startswith("operating."):

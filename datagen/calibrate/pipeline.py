@@ -120,9 +120,9 @@ def read_measured(path, unlabelled: bool = False, speed_hz: float | None = None)
 
 def broadband_excitations(machine) -> dict[str, float]:
     r"""The machine's random excitations, by path, that are not zero: the background forces (pedestals
-    and frame) and each bearing's race waviness, roughness and ball size spread. The structure's broadband response grows
-    with their squares together, so the fitted scale :math:`s` of its PSD multiplies each by
-    :math:`\sqrt{s}` (as long as the contacts respond about linearly to them)."""
+    and frame) and each bearing's race waviness, roughness and ball size spread. The structure's
+    broadband response grows with their squares together, so the fitted scale :math:`s` of its PSD
+    multiplies each by :math:`\sqrt{s}` (as long as the contacts respond about linearly to them)."""
     out = {"background.force_density": machine.background.force_density,
            "background.frame_force_density": machine.background.frame_force_density}
     for name, b in machine.bearings.items():
@@ -181,7 +181,8 @@ def simulate_recordings(machine, recordings, seed: int, jobs: int, bar=None) -> 
     else:
         from joblib import Parallel, delayed
 
-        results = Parallel(n_jobs=jobs, backend="loky", return_as="generator")(delayed(simulate_healthy)(*t) for t in tasks)
+        parallel = Parallel(n_jobs=jobs, backend="loky", return_as="generator")
+        results = parallel(delayed(simulate_healthy)(*t) for t in tasks)
     out = []
     for y in results:
         out.append(y)

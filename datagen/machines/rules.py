@@ -113,7 +113,8 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "torque_ripple": ("dimensionless", _Rule(lambda v: 0 <= v <= 1, "must be in [0, 1]")),
         "position": ("length", NON_NEGATIVE),
     },
-    Background: {"force_density": ("force density", NON_NEGATIVE), "frame_force_density": ("force density", NON_NEGATIVE)},
+    Background: {"force_density": ("force density", NON_NEGATIVE),
+                 "frame_force_density": ("force density", NON_NEGATIVE)},
     Gear: {
         "n_teeth": ("dimensionless", _at_least(6)),
         "module": ("length", POSITIVE),

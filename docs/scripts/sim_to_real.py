@@ -236,8 +236,9 @@ def main(argv=None) -> int:
         reading = ["--key", key, "--fs-key", fs_key]
         if a.healthy_second_half:
             listing, reading = second_half_listing(listing, out.parent / f"{out.name}_halves", fs_key, key), []
-        run(datagen + ["import", "--list", listing, "--out", out, "--name", f"{a.source}_measured" + ("_target" if out != real else ""),
-                       *reading, "--load-nm", "0", "--scale", scale])
+        name = f"{a.source}_measured" + ("_target" if out != real else "")
+        run(datagen + ["import", "--list", listing, "--out", out, "--name", name, *reading, "--load-nm", "0",
+                       "--scale", scale])
 
     measured(real, work / "listing.csv", a.include)
     target = real
@@ -270,7 +271,8 @@ def main(argv=None) -> int:
     for r in csv.DictReader(open(eval_dir / "predictions.csv")):
         print(f"  {r['sample_id']}: {r['true']} -> {r['predicted']} ({float(r['probability']):.2f}, {r['windows']} windows)")
     summary = {"source": a.source, "simulated": str(sim), "measured": str(real), "input": a.input, "adapt": a.adapt,
-               "augment": val["config"]["augment"], "healthy_second_half": a.healthy_second_half, "seed": a.seed, "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
+               "augment": val["config"]["augment"], "healthy_second_half": a.healthy_second_half, "seed": a.seed,
+               "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
                "window": {"balanced_accuracy": m["balanced_accuracy"], "accuracy": m["accuracy"],
                           "per_class_recall": m["per_class_recall"], "confusion_matrix": m["confusion_matrix"]},
                "recording": {"balanced_accuracy": m["recording"]["balanced_accuracy"], "accuracy": m["recording"]["accuracy"],

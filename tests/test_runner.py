@@ -560,13 +560,15 @@ def test_shaft_orders_follow_the_recording_speed(monkeypatch):
     assert abs(np.hypot(c, s) - 0.05) < 2e-3
 
 
-def test_snr_db_column_is_the_closed_form(monkeypatch):
+@pytest.mark.parametrize("level", [0.05, 0.5, 1.27, 5.0])  # SNR about +28, +8, 0 and -12 dB
+def test_snr_db_column_is_the_closed_form(monkeypatch, level):
     """A sine of amplitude A under gain g, a white background of rms L and the sensor's floor F (the bearing
     rig's 1e-3 m/s^2): 10 log10(g^2 A^2 / 2 / (L^2 + g^2 F^2)), the simulator's signal_rms S for A / sqrt 2
-    when it gives one (its clean signal then holds the floor)."""
+    when it gives one (its clean signal then holds the floor); at SNRs on both sides of 0 dB, where a
+    power taken for an amplitude or a sign error would show."""
     from datagen.dataset import rows
 
-    a, gain, level, floor = 2.0, 0.9, 0.05, 3e-3
+    a, gain, floor = 2.0, 0.9, 3e-3
     sine = lambda t, s: a * np.sin(2 * np.pi * 1000 * t)  # noqa: E731
     monkeypatch.setattr(rows, "simulate", fake_simulate(sine, lambda s: {}))
     spec = tiny_spec({"gain": gain, "coloured": {"level": level, "exponent": 0.0}})

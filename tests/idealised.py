@@ -4,12 +4,17 @@ models of the seed papers, for tests of one mechanism at a time. The realism of 
 own tests (tests/test_realism_defaults.py)."""
 from __future__ import annotations
 
+import dataclasses
+
 from datagen.machines.load import load_machine
+from datagen.machines.schema import Background
+
+BACKGROUND_OFF = {f"background.{f.name}": 0 for f in dataclasses.fields(Background)}  # every structural background
 
 
 def ideal_overrides(name: str) -> dict:
     m = load_machine(name)
-    out = {"background.force_density": 0, "background.frame_force_density": 0}
+    out = dict(BACKGROUND_OFF)
     for b in m.bearings:
         out.update({f"bearings.{b}.surface.{k}": 0 for k in ("waviness", "roughness", "ball_size_spread")})
         out[f"bearings.{b}.cage_slip"] = 0

@@ -21,8 +21,9 @@ def steady(name: str) -> dict:
     and no cage wander (its deterministic excitations, surfaces and defects stay)."""
     from datagen.machines.load import load_machine
 
-    return {"background.force_density": 0, "background.frame_force_density": 0,
-            **{f"bearings.{b}.slip": 0 for b in load_machine(name).bearings}}
+    from idealised import BACKGROUND_OFF
+
+    return {**BACKGROUND_OFF, **{f"bearings.{b}.slip": 0 for b in load_machine(name).bearings}}
 
 
 def shaft_senses(machine) -> dict[str, float]:
@@ -81,8 +82,7 @@ class Reference:
         self.sensor_rows = d["sensor_rows"]
         self.excitation, self.kinematics = d["excitation"], d["kinematics"]
         if self.excitation._background is not None:
-            raise ValueError("the reference takes deterministic forces only: set background.force_density and "
-                             "frame_force_density to 0")
+            raise ValueError("the reference takes deterministic forces only: set every background.* density to 0")
         self.M_inv = np.diag(1.0 / self.M) if self.M.ndim == 1 else np.linalg.inv(self.M)
         self.omega = TWO_PI * rec.labels["speed_hz"]  # the loaded motor's speed
         t = d["t_internal"]

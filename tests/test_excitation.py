@@ -9,11 +9,11 @@ from datagen.sim.excitation import (OrnsteinUhlenbeck, RandomWalk, cage_wander_s
                                     loaded_speed)
 from datagen.sim.scenario import LoadProfile, SpeedProfile
 from datagen.sim.simulate import default_scenario, sensor_rows, simulate
+from idealised import BACKGROUND_OFF
 
 BEARINGS = ("de", "nde")
 SILENT = {  # the bearing rig with every excitation off and a rigid, noiseless measurement chain
-    "background.force_density": 0, "background.frame_force_density": 0, "motor.magnetic_pull": 0,
-    "motor.bar_pass_force": 0, "motor.torque_ripple": 0,
+    **BACKGROUND_OFF, "motor.magnetic_pull": 0, "motor.bar_pass_force": 0, "motor.torque_ripple": 0,
     "motor.rated_speed_drop": 0, "shafts.rotor.unbalance": 0, "shafts.rotor.misalignment_force": 0,
     "sensors.de_accel.path.n_modes": 0, "sensors.de_accel.path.housing.n_modes": 0,
     "sensors.de_accel.mount_frequency": None, "sensors.de_accel.highpass": 0,

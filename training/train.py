@@ -117,11 +117,11 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         if small:
             raise ValueError(f"train: {', '.join(small)} must be at least 1")
         if cfg["augment"] is None:  # by default every augmentation where it applies
-            cfg["augment"] = list(AUGMENTS) if _augmentable(cfg) else []
+            cfg["augment"] = AUGMENTS if _augmentable(cfg) else ()
+        cfg["augment"] = list(check_augments(cfg["augment"]))
         _check_options(cfg)
         cfg["hop"] = cfg["hop"] or max(1, cfg["window"] // 2)
         cfg["columns"] = list(cfg["columns"])
-        cfg["augment"] = list(check_augments(cfg["augment"]))
         cfg["band"] = None if cfg["band"] is None else [float(b) for b in cfg["band"]]
         return cfg, None
     if not last.exists():
@@ -160,7 +160,7 @@ def _check_options(cfg: dict) -> None:
             raise ValueError(f"adapt: the {model} baseline has no batch norm or features to adapt; use a signal model")
         if cfg["adapt_weight"] < 0:
             raise ValueError(f"adapt_weight: at least 0, not {cfg['adapt_weight']}")
-    if check_augments(cfg["augment"]) and not _augmentable(cfg):
+    if cfg["augment"] and not _augmentable(cfg):
         raise ValueError(f"augment: raw windows only (--input raw with a signal model), not {model} on --input {kind}")
     if cfg["task"] not in TASKS:
         raise ValueError(f"task: one of {', '.join(TASKS)}, not {cfg['task']!r}")

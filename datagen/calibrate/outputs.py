@@ -96,14 +96,13 @@ def machine_sources(c: Calibration, machine_name: str, values: dict, date: str) 
     fit = f"fitted to {n} recording{'s' * (n != 1)}, {date}, residual {r:.2f} dB"
     broadband = "broadband level of the PSD fit: the structure's random excitations scaled together"
     how = {"path": "transfer-path modes fitted to the PSD", "noise_floor": "white floor of the PSD fit",
-           **dict.fromkeys(("force_density", "frame_force_density", "waviness", "roughness", "ball_size_spread"),
-                           broadband),
            "unbalance": "1X line over the simulated 1X", "misalignment_force": "2X line over the simulated 2X"}
+    random = broadband_excitations(c.machine)
     for path in values:
         if path.startswith("operating."):
             continue
         kind = "path" if ".path.modes." in path else path.rsplit(".", 1)[-1]
-        out[path] = f"{fit} ({how[kind]})"
+        out[path] = f"{fit} ({broadband if path in random else how[kind]})"
     froms = sorted({rec.speed_from for rec in c.recordings})
     out["operating.speed_hz"] = (f"fitted to {n} recording{'s' * (n != 1)}, {date}: median shaft speed from the "
                                  f"{' and '.join(froms)} (nominal {np.median([r.nominal_hz for r in c.recordings]):g} Hz)")

@@ -174,10 +174,10 @@ def _psd_section(frame, signals, reference, out):
 
 def _statistics(frame, signals, geometry, progress: bool = False):
     """Realism statistics of each recording of ``frame`` (a row per recording, with ``label_name``), the
-    envelope lines at each row's ``speed_hz`` when the bearing ``geometry`` is known."""
+    envelope lines and the shaft-rate modulation at each row's ``speed_hz`` when the bearing ``geometry`` is known."""
     with bar_of(frame.itertuples(), total=len(frame), desc="statistics", enabled=progress) as bar:
         rows = [recording_statistics(signals[r.sample_id][0], r.fs_hz, fault_lines(geometry, r.speed_hz) if geometry
-                                     else None) for r in bar]
+                                     else None, r.speed_hz * geometry.shaft_ratio if geometry else None) for r in bar]
     return pd.DataFrame(rows, index=frame.index).assign(label_name=frame["label_name"])
 
 
@@ -192,7 +192,8 @@ def _statistics_section(frame, signals, geometry, progress: bool):
              "Min / median / max over the recordings read of each class (`datagen realism` compares them with "
              "measured recordings): band shares of the Welch power below min(20 kHz, fs/2), spectral flatness, "
              "squared-envelope line prominence (peak within 2 % over the median of 0.5-1.5 times the frequency, "
-             "2 kHz to min(20 kHz, 0.45 fs) band), RMS over the healthy class's median RMS.", "",
+             "2 kHz to min(20 kHz, 0.45 fs) band), the squared envelope's modulation depth at the shaft rate (line "
+             "over mean), RMS over the healthy class's median RMS.", "",
              "| class | statistic | min | median | max |", "|---|---|---:|---:|---:|"]
     for (name, stat), row in summary.iterrows():
         lines.append(f"| {name} | {stat} | {row['min']:.4g} | {row['median']:.4g} | {row['max']:.4g} |")

@@ -20,6 +20,7 @@ from datagen.diagnostics.realism import (
     fault_lines,
     line_prominence,
     recording_statistics,
+    shaft_modulation,
     spectral_flatness,
 )
 from datagen.diagnostics import envelope_spectrum
@@ -96,6 +97,29 @@ def test_envelope_line_at_bpfo_and_not_at_bpfi():
         line_prominence(freqs, ses, 20e3)
     with pytest.raises(ValueError, match="fs > 4444"):
         envelope_band(4000.0)
+
+
+@pytest.mark.parametrize("m", [0.1, 0.5, 1.0])
+def test_shaft_modulation_of_an_am_carrier_is_its_closed_form(m):
+    """(1 + m cos 2 pi fr t) cos 2 pi fc t: squared envelope 1 + m^2/2 + 2m cos ..., depth 2m / (1 + m^2/2);
+    the same carrier unmodulated reads about 0 (the Hann-free spectrum's leakage only)."""
+    t = np.arange(N) / FS
+    carrier = np.sin(2 * np.pi * 6e3 * t)
+    assert shaft_modulation((1 + m * np.cos(2 * np.pi * SPEED_HZ * t)) * carrier, FS, SPEED_HZ) == pytest.approx(
+        2 * m / (1 + m * m / 2), rel=1e-3)
+    assert shaft_modulation(carrier, FS, SPEED_HZ) < 1e-3
+
+
+def test_shaft_modulation_tells_one_strike_a_revolution_from_a_steady_train():
+    """One strike a revolution (an inner race with a narrow load zone) is deep: each harmonic of a train of
+    short strikes is twice its mean, less the noise's share of the mean (1.34 here). A steady train at BPFO,
+    whose rate is no shaft harmonic, reads about 0.01. recording_statistics reports it given the shaft rate."""
+    steady = recording_statistics(impacts(LINES["bpfo"], n=48000), FS, LINES, SPEED_HZ)["modulation_shaft"]
+    once = recording_statistics(impacts(SPEED_HZ, n=48000), FS, LINES, SPEED_HZ)["modulation_shaft"]
+    assert steady < 0.1 < 0.8 < once
+    assert "modulation_shaft" not in recording_statistics(impacts(SPEED_HZ), FS, LINES)
+    with pytest.raises(ValueError, match="two periods"):
+        shaft_modulation(tone(6e3, n=1000), FS, SPEED_HZ)
 
 
 # ------------------------------------------------------------------------------------- summary, comparison

@@ -6,7 +6,8 @@ Per recording (:func:`recording_statistics`): RMS, crest factor and Pearson kurt
 in the bands 0-1, 1-5, 5-10 and 10-20 kHz (:func:`band_shares`), the spectral flatness of the Welch
 PSD (:func:`spectral_flatness`), the kurtosis in the demodulation band (where bearing impacts ring:
 3 for Gaussian vibration, above it for impacts) and the prominence of the squared-envelope lines at BPFO, BPFI and
-2 BSF (:func:`line_prominence`). Per class (:func:`class_summary`): min, median and max of each
+2 BSF (:func:`line_prominence`) and the depth of the envelope's modulation at the shaft rate
+(:func:`shaft_modulation`: an inner-race fault meets the load zone once a revolution). Per class (:func:`class_summary`): min, median and max of each
 statistic over the recordings, and the RMS relative to the healthy class's median RMS. Between two
 datasets (:func:`compare`): both ranges and whether the simulated median lies inside the measured
 range.
@@ -20,11 +21,11 @@ import pandas as pd
 from scipy.signal import welch
 
 from ..sim.scenario import FAULT_TYPES
-from .bearing import bandpass, bearing_frequencies, envelope_spectrum
+from .bearing import bandpass, bearing_frequencies, envelope, envelope_spectrum
 from .stats import crest_factor, kurtosis, rms
 
 __all__ = ["BANDS_HZ", "LINES", "Line", "BearingGeometry", "welch_psd", "band_shares", "spectral_flatness",
-           "envelope_band", "line_prominence", "machine_geometry", "fault_lines", "recording_statistics", "class_keys",
+           "envelope_band", "line_prominence", "shaft_modulation", "machine_geometry", "fault_lines", "recording_statistics", "class_keys",
            "class_pairs", "class_summary", "compare"]
 
 BANDS_HZ = ((0.0, 1e3), (1e3, 5e3), (5e3, 10e3), (10e3, 20e3))
@@ -281,6 +282,60 @@ def line_prominence(freqs, spectrum, f0, rel_tol=LINE_TOLERANCE):
     return Line(float(freqs[k]), float(spectrum[k]), floor, float(spectrum[k]) / floor)
 
 
+def shaft_modulation(x, fs, shaft_hz, band=None, rel_tol=LINE_TOLERANCE):
+    r"""Depth of the squared envelope's modulation at the shaft rate.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal, 1-D, at least two shaft periods long.
+    fs : float
+        Sampling rate, Hz.
+    shaft_hz : float
+        Shaft rate, Hz, > 0 and below the top of the envelope spectrum.
+    band : (float, float) or None, optional
+        Demodulation band, Hz (default :func:`envelope_band`).
+    rel_tol : float, optional
+        Relative half-width of the window searched for the line (default 0.02).
+
+    Returns
+    -------
+    float
+        :math:`A(f_r) / \overline{e^2}`: the largest squared-envelope spectrum amplitude within
+        :math:`\pm\epsilon f_r` of the shaft rate over the mean squared envelope.
+
+    Notes
+    -----
+    For :math:`(1 + m\cos 2\pi f_r t)\cos 2\pi f_c t` the squared envelope is
+    :math:`1 + m^2/2 + 2m\cos 2\pi f_r t + \dots`, so the depth is :math:`2m / (1 + m^2/2)`: 0 for
+    a steady signal, 1.33 for full modulation (:math:`m = 1`). Strikes of an inner-race defect
+    stand out once a revolution, as the defect passes the load zone; how many of the strikes of a
+    revolution it holds depends on the zone's width, so the depth tells a narrow zone (one strike a
+    revolution, deep) from a wide one. Outer-race strikes and healthy vibration are steady.
+    The line's window is at least half a bin wide.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> fs = 20_000.0
+    >>> t = np.arange(40_000) / fs
+    >>> x = (1 + 0.5 * np.cos(2 * np.pi * 25.0 * t)) * np.sin(2 * np.pi * 4000.0 * t)
+    >>> round(shaft_modulation(x, fs, 25.0), 3)  # 2 * 0.5 / (1 + 0.5**2 / 2)
+    0.889
+    """
+    x = np.asarray(x, dtype=float)
+    band = envelope_band(fs) if band is None else band
+    if not 0 < shaft_hz * (1 + rel_tol) < 0.5 * fs or len(x) < 2 * fs / shaft_hz:
+        raise ValueError(f"shaft_hz = {shaft_hz:g} Hz: need a positive rate with two periods in the "
+                         f"{len(x) / fs:g} s record, below fs/2")
+    freqs, ses = envelope_spectrum(x, fs, band)
+    half = max(rel_tol * shaft_hz, 0.5 * (freqs[1] - freqs[0]))
+    mean = float(np.mean(envelope(x, fs, band)))
+    if not mean > 0:
+        raise ValueError("the envelope is zero in the demodulation band: the modulation depth is undefined")
+    return float(ses[np.abs(freqs - shaft_hz) <= half].max()) / mean
+
+
 def machine_geometry(machine, sensor=None):
     """The bearing under a sensor of a machine, else its first bearing (None without bearings).
 
@@ -345,7 +400,7 @@ def fault_lines(geometry, speed_hz):
     return {name: getattr(bf, name) for name in LINES}
 
 
-def recording_statistics(x, fs, lines=None):
+def recording_statistics(x, fs, lines=None, shaft_hz=None):
     r"""Realism statistics of one recording.
 
     Parameters
@@ -357,6 +412,8 @@ def recording_statistics(x, fs, lines=None):
     lines : dict[str, float] or None, optional
         Characteristic frequencies by name, Hz (e.g. :func:`fault_lines`); None: no line
         statistics.
+    shaft_hz : float or None, optional
+        Rate of the bearing's shaft, Hz; None: no ``modulation_shaft``.
 
     Returns
     -------
@@ -365,7 +422,7 @@ def recording_statistics(x, fs, lines=None):
         :data:`BANDS_HZ` (:func:`band_shares`), ``flatness`` (:func:`spectral_flatness`),
         ``kurtosis_high`` (of `x` band-passed to :func:`envelope_band`, when ``fs`` allows it) and
         ``prominence_<name>`` per line (:func:`line_prominence` on the squared-envelope spectrum
-        in :func:`envelope_band`).
+        in :func:`envelope_band`) and ``modulation_shaft`` (:func:`shaft_modulation`).
 
     Notes
     -----
@@ -390,6 +447,8 @@ def recording_statistics(x, fs, lines=None):
     if lines:
         freqs, ses = envelope_spectrum(x, fs, envelope_band(fs))
         out |= {f"prominence_{name}": line_prominence(freqs, ses, f0).prominence for name, f0 in lines.items()}
+    if shaft_hz:
+        out["modulation_shaft"] = shaft_modulation(x, fs, shaft_hz)
     return out
 
 

@@ -61,9 +61,7 @@ noise:
 randomize:
   bearings.*.pedestal.resonator_frequency: {relative: 0.3}
   bearings.*.pedestal.resonator_damping_ratio: {uniform: [0.03, 0.08]}
-  # operating clearance, from the wave-spring preload to a normal clearance: the load zone's width sets how
-  # many inner-race strikes a revolution holds, which a classifier otherwise learns as the class (docs/realism.md)
-  bearings.*.radial_clearance: {uniform: ["-4 um", "4 um"]}
+  bearings.*.radial_clearance: {uniform: ["-3 um", "0 um"]}   # operating clearance with the wave-spring preload
   bearings.*.slip: {uniform: [0.005, 0.02]}
   bearings.*.cage_slip: {uniform: [0.005, 0.02]}
   bearings.*.surface.roughness: {log_uniform: ["0.0003 um", "0.003 um"]}

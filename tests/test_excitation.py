@@ -281,6 +281,32 @@ def test_race_damage_is_the_race_roughness_of_the_faulty_bearing():
     assert np.std(two.primary) == pytest.approx(2 * np.std(one.primary), rel=0.05)
 
 
+def test_an_oval_outer_race_makes_an_inner_race_defect_strike_twice_a_turn():
+    """Under a clearance only the rotor's weight loads the balls, in one zone: the inner-race defect strikes
+    once a turn and the squared envelope's shaft harmonics fall off alike, odd and even. An outer race oval
+    by more than the clearance (``surface.ovality`` 8 um against 3 um) is proud, so loaded, at two places
+    half a turn apart: strikes every half turn, whose envelope holds the even harmonics only. Measured
+    (2X + 4X) / (1X + 3X): 0.72 round, 1.34 oval (the weight's zone still adds odd ones); a negative
+    ovality is refused."""
+    from datagen.diagnostics import envelope_spectrum
+    from datagen.diagnostics.realism import envelope_band, machine_geometry
+
+    def even_over_odd(ovality):
+        m = rig(**{"bearings.de.surface.ovality": ovality, "bearings.de.radial_clearance": 3e-6,
+                   "operating.fs_out": 24000})
+        rec = simulate(m, default_scenario(m, "bearing_inner_race", {"size": 0.356e-3}), 1.0, seed=1)
+        fr = rec.labels["speed_hz"] * machine_geometry(m).shaft_ratio
+        f, s = envelope_spectrum(rec.primary, rec.fs, envelope_band(rec.fs))
+        h = [s[np.abs(f - k * fr) <= 0.02 * k * fr].max() for k in (1, 2, 3, 4)]
+        return (h[1] + h[3]) / (h[0] + h[2])
+
+    round_, oval = even_over_odd(0.0), even_over_odd(8e-6)
+    print(f"(2X + 4X) / (1X + 3X): round {round_:.2f}, oval {oval:.2f}")
+    assert round_ < 0.9 and oval > 1.2
+    with pytest.raises(ValueError, match="ovality"):
+        rig(**{"bearings.de.surface.ovality": -1e-6})
+
+
 @pytest.mark.parametrize("latitude_deg, strikes", [(3.0, True), (20.0, False), (-20.0, False)])
 def test_a_ball_defect_off_the_rolling_track_never_strikes(latitude_deg, strikes):
     """A 0.5 mm pit held at ``latitude`` off the track (no wander): 3 deg (0.2 mm on the 7.94 mm ball) is

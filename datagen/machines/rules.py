@@ -77,6 +77,7 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "roughness": ("length", NON_NEGATIVE),
         "correlation_length": ("length", POSITIVE),
         "ball_size_spread": ("length", NON_NEGATIVE),
+        "ovality": ("length", NON_NEGATIVE),
     },
     TransferPath: {
         "n_modes": ("dimensionless", _at_least(0)),

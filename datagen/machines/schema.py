@@ -79,13 +79,15 @@ class Pedestal:
 @dataclass(frozen=True)
 class Surface:
     """Distributed surface deviations of a healthy bearing: race waviness (orders 2 to ``waviness_orders``,
-    amplitude falling as 1/order), contact-filtered race roughness, and ball diameter variation."""
+    amplitude falling as 1/order), contact-filtered race roughness, ball diameter variation, and the
+    outer race's ovality (an out-of-round housing bore that the thin ring follows)."""
 
     waviness: float = 0.0  # m rms of each race's waviness
     waviness_orders: int = 30
     roughness: float = 0.0  # m rms of each race's roughness as the contact and the oil film pass it on
     correlation_length: float = 0.1e-3  # m along the race (about the contact length)
     ball_size_spread: float = 0.0  # m, std of the ball diameter deviation
+    ovality: float = 0.0  # m, amplitude of the outer race's order-2 out-of-roundness, oriented at random
 
 
 @dataclass(frozen=True)

@@ -52,6 +52,7 @@ __all__ = [
     "contact_ellipse",
     "contact_share",
     "race_surface",
+    "ovality_depth",
     "spin_ratio",
 ]
 
@@ -714,3 +715,19 @@ def race_surface(rng: np.random.Generator, n: int, circumference: float, wavines
         r = np.fft.irfft(spec, n)
         out += roughness * r / r.std()
     return out
+
+
+def ovality_depth(n: int, amplitude: float, orientation: float) -> np.ndarray:
+    r"""Depth (m) of an oval race at ``n`` points over one turn: :math:`-a\cos 2(\psi - \psi_0)`.
+
+    A housing bore out of round by :math:`2a` across (squeezed along :math:`\psi_0`, as a pillow block
+    clamped on its base or a bore machined oval) bends the thin outer ring with it: the race stands
+    proud (negative depth, more approach) at :math:`\psi_0` and :math:`\psi_0 + \pi` and recedes between.
+    Where :math:`a` exceeds the clearance, the balls there are loaded whatever the external load: two
+    load zones half a turn apart, so an inner-race defect strikes twice a revolution.
+
+    >>> (ovality_depth(8, 2e-6, 0.0)[:4] * 1e6).round(6) + 0.0  # um, every eighth of a turn
+    array([-2.,  0.,  2.,  0.])
+    """
+    psi = 2 * np.pi * np.arange(n) / n
+    return -amplitude * np.cos(2 * (psi - orientation))

@@ -373,6 +373,9 @@ def _force_model(machine, scenario, op: OperatingPoint, mirror, hertz, tables, h
         for table, radius in ((surf_outer, brg.outer_race_radius(b)), (surf_inner, brg.inner_race_radius(b))):
             table[i, :-1] = brg.race_surface(rng_surface, _SURFACE_POINTS, 2 * np.pi * radius, sf.waviness,
                                              sf.waviness_orders, sf.roughness, sf.correlation_length)
+        if sf.ovality > 0:  # drawn only then, so that round bearings keep their streams
+            surf_outer[i, :-1] += brg.ovality_depth(_SURFACE_POINTS, sf.ovality, rng_surface.uniform(0, np.pi))
+        for table in (surf_outer, surf_inner):
             table[i, -1] = table[i, 0]
     speed = 2 * np.pi * _max_speed(scenario.speed)
     cage_rate = np.array([brg.cage_ratio(b) * (1.0 - b.cage_slip) * ratios[b.shaft] for b in bearings])

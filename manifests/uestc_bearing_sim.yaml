@@ -7,7 +7,7 @@
 # motor's nominal rate), no load, one accelerometer, 20 kHz; race faults an EDM slot 0.55 mm wide x
 # 1 mm deep, the ball fault a pit 3 mm in diameter x 5 mm deep. Everything below is drawn a priori
 # around those statements; no range was fitted to the measured recordings, except the bearing clearance
-# (widened after the comparison, see its comment). The defect depth only
+# and the outer race's ovality (set after the comparison, see their comments). The defect depth only
 # matters down to what a ball (or the race, for the ball pit) can reach: the simulator caps it at the
 # ball drop, a few um for a 0.55 mm slot.
 #
@@ -72,6 +72,11 @@ randomize:
   bearings.*.cage_slip: {uniform: [0.005, 0.02]}
   bearings.*.surface.roughness: {log_uniform: ["0.0003 um", "0.003 um"]}
   bearings.*.surface.waviness: {log_uniform: ["0.005 um", "0.05 um"]}
+  # a pillow block's bore out of round, which the thin outer ring follows: above the clearance it loads the
+  # balls at two places half a turn apart. Added after the comparison in docs/realism.md: the measured inner
+  # races strike at intervals of 2 and 3 of the 5 ball passes a turn (84 % of their strike intervals), as two
+  # such load zones give; round, the simulated ones struck once a turn (8 %)
+  bearings.*.surface.ovality: {uniform: ["0 um", "8 um"]}
   shafts.*.unbalance: {log_uniform: ["10 g*mm", "200 g*mm"]}
   shafts.*.misalignment_force: {uniform: [0, 20]}
   motor.magnetic_pull: {log_uniform: [0.3, 5]}

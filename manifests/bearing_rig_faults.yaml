@@ -66,6 +66,10 @@ randomize:
   bearings.*.cage_slip: {uniform: [0.005, 0.02]}
   bearings.*.surface.roughness: {log_uniform: ["0.0003 um", "0.003 um"]}
   bearings.*.surface.waviness: {log_uniform: ["0.005 um", "0.05 um"]}
+  # a housing bore out of round, which the thin outer ring follows: above the clearance it loads the balls
+  # at two places half a turn apart. Added after the UESTC and MFPT comparisons in docs/realism.md (a priori
+  # for this rig: no recording of it was compared)
+  bearings.*.surface.ovality: {uniform: ["0 um", "8 um"]}
   shafts.*.unbalance: {log_uniform: ["30 g*mm", "300 g*mm"]}
   shafts.*.misalignment_force: {uniform: [0, 20]}
   motor.magnetic_pull: {log_uniform: [0.5, 10]}

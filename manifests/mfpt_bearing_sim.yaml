@@ -1,7 +1,8 @@
 # The MFPT rig (mfpt_rig preset: the NICE test bearing, 8 rollers of 0.235 in on a 1.245 in pitch,
 # 25 Hz, 48,828 Hz) with outer- and inner-race spalls at 0-300 lbs of radial load, the machine and
-# its transfer path randomized a priori (no range fitted to measured data, except the bearing clearance:
-# see its comment). A classifier trained on
+# its transfer path randomized a priori (no range fitted to measured data, except the bearing clearance
+# and the outer race's ovality, set after the UESTC comparison:
+# see their comments). A classifier trained on
 # it alone is evaluated on the real MFPT recordings in docs/realism.md ("MFPT"). There is no healthy
 # class: the MFPT baseline recordings are at another rate and the comparison holds the two faults.
 #
@@ -45,6 +46,11 @@ randomize:
   bearings.*.cage_slip: {uniform: [0.005, 0.02]}
   bearings.*.surface.roughness: {log_uniform: ["0.0003 um", "0.003 um"]}
   bearings.*.surface.waviness: {log_uniform: ["0.005 um", "0.05 um"]}
+  # a housing bore out of round, which the thin outer ring follows: above the clearance it loads the balls
+  # at two places half a turn apart. Added after the UESTC comparison in docs/realism.md (its inner races
+  # strike twice a turn, as two such load zones give); on MFPT it raised sim-to-real from 0.969 to 0.999
+  # per window over three seeds
+  bearings.*.surface.ovality: {uniform: ["0 um", "8 um"]}
   shafts.*.unbalance: {log_uniform: ["10 g*mm", "200 g*mm"]}
   shafts.*.misalignment_force: {uniform: [0, 20]}
   motor.magnetic_pull: {log_uniform: [0.5, 10]}

@@ -4,6 +4,7 @@ Each test simulates the first recordings of the manifest's plan, shortened to 1 
 ``datagen build`` makes their rows (with the indicator columns), and guards the direction and
 rough size of each trend that the validation reports."""
 import dataclasses
+import json
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,9 @@ from datagen.dataset.manifest import load_manifest
 from datagen.dataset.rows import make_row
 from datagen.dataset.sampling import plan
 from datagen.diagnostics import run_indicators
+from datagen.diagnostics.gear import fm4, tsa
+from datagen.diagnostics.indicators import MachineInfo
+from datagen.machines.load import machine_from_dict
 
 MANIFESTS = Path(__file__).resolve().parents[1] / "manifests"
 DURATION_S = 1.0
@@ -90,10 +94,30 @@ def test_extended_race_faults_raise_the_low_band_and_the_kurtogram_as_documented
 
 
 @pytest.fixture(scope="module")
-def crack_study():
-    table = pd.DataFrame([{k: v for k, v in r.items() if not isinstance(v, np.ndarray)}
-                          for r in rows("tooth_crack_progression.yaml", 2)])
+def crack_rows():
+    return rows("tooth_crack_progression.yaml", 2)
+
+
+@pytest.fixture(scope="module")
+def crack_study(crack_rows):
+    table = pd.DataFrame([{k: v for k, v in r.items() if not isinstance(v, np.ndarray)} for r in crack_rows])
     return run_indicators(table).groupby("step")[["fm4", "na4_run", "m6a", "m8a", "fm0"]].median()
+
+
+@pytest.fixture(scope="module")
+def crack_tsa(crack_rows):
+    """Per profile, medians over the runs of what docs/validation.md reads off the TSA: its peak-to-peak,
+    the FM0 denominator (mesh harmonics 1 and 2), the strongest of mesh harmonics 7-14, and FM4 with every
+    mesh harmonic below the TSA's Nyquist order removed."""
+    z = MachineInfo.from_machine(machine_from_dict(json.loads(crack_rows[0]["params"])["machine"])).n_teeth
+    out = []
+    for r in crack_rows:
+        avg = tsa(r["accel"], r["fs_hz"], r["tacho"]).signal
+        peak = 2 * np.abs(np.fft.rfft(avg)) / avg.size  # single-sided amplitude per order
+        every = (avg.size // 2 - 2) // z  # harmonics whose first sideband stays below Nyquist
+        out.append({"step": r["step"], "ptp": np.ptp(avg), "p1": peak[z], "p2": peak[2 * z],
+                    "p7_14": max(peak[h * z] for h in range(7, 15)), "fm4_all": fm4(avg, z, n_harmonics=every)})
+    return pd.DataFrame(out).groupby("step").median()
 
 
 @pytest.mark.parametrize("name, factor", [("fm4", 2.5), ("na4_run", 3.0), ("m6a", 10.0), ("m8a", 50.0)])
@@ -122,3 +146,21 @@ def test_fm0_is_large_and_follows_the_compliance(crack_study):
     small against the peak-to-peak of the TSA)."""
     fm0 = crack_study["fm0"].to_numpy()
     assert fm0[0] > 100 and np.all(np.diff(fm0) > 0) and fm0[5] > 3 * fm0[0]
+
+
+def test_fm0_denominator_barely_moves_while_the_tsa_grows(crack_tsa):
+    """docs/validation.md: the first two mesh harmonics (FM0's denominator) grow by about 13 % from profile 0
+    to 5 while the TSA's peak-to-peak grows sixfold, and they are about 100x weaker than the 7th-14th
+    (measured here on 1-s runs: +15 %, 6.3x, 90x)."""
+    first, last = crack_tsa.iloc[0], crack_tsa.iloc[-1]
+    denominator = (last["p1"] + last["p2"]) / (first["p1"] + first["p2"])
+    assert 1.0 < denominator < 1.3 and last["ptp"] / first["ptp"] > 4
+    assert (crack_tsa["p7_14"] > 30 * crack_tsa[["p1", "p2"]].max(axis=1)).all()
+
+
+def test_fm4_with_every_mesh_harmonic_removed_jumps_at_the_first_profile(crack_tsa):
+    """docs/validation.md: removing every mesh harmonic leaves the noise when healthy (FM4 near 3; 4.1 on
+    these 1-s runs, whose TSA averages fewer turns) and about 80 already at profile 1, unlike the default
+    decomposition (5.5 at both)."""
+    fm4_all = crack_tsa["fm4_all"]
+    assert 2.5 < fm4_all.iloc[0] < 5 and fm4_all.iloc[1] > 10 * fm4_all.iloc[0]

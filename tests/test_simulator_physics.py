@@ -293,6 +293,45 @@ def test_fault_on_another_bearing_and_row():
         default_scenario(m, "bearing_inner_race", {"row": 2})
 
 
+def test_assembled_pedestals_have_the_hand_built_frequencies():
+    """The lateral support assembled by the simulator against the one built by hand from the preset: per
+    direction, the casing mode (m_c on m_c (2 pi f_c)^2 to ground) carrying each bearing's pedestal (m_p on
+    k_p), and in y each pedestal's resonator (m_r on m_r (2 pi f_r)^2). Without the (nonlinear) bearings
+    the shafts do not touch them, so each of these eigenfrequencies is one of the model's: on the bearing
+    rig 82.2, 2516 and 2757 Hz in x; 122.7, 2048, 2336, 18,429 and 18,430 Hz in y."""
+    from scipy.linalg import eigh
+
+    from datagen.sim.lpm import assemble
+
+    machine = load_machine("bearing_rig")
+    casing = {m.direction: m for m in machine.casing.modes}
+    expected = []
+    for d in "xy":
+        masses, springs = [casing[d].mass], [(0, None, casing[d].mass * (2 * np.pi * casing[d].frequency) ** 2)]
+        for b in machine.bearings.values():
+            p = b.pedestal
+            masses.append(p.mass)
+            springs.append((len(masses) - 1, 0, p.stiffness))
+            if d == "y":
+                masses.append(p.resonator_mass)
+                springs.append((len(masses) - 1, len(masses) - 2, p.resonator_mass * (2 * np.pi * p.resonator_frequency) ** 2))
+        K = np.zeros((len(masses), len(masses)))
+        for i, j, k in springs:
+            K[i, i] += k
+            if j is not None:
+                K[j, j] += k
+                K[i, j] -= k
+                K[j, i] -= k
+        expected += list(np.sqrt(eigh(K, np.diag(masses), eigvals_only=True)) / (2 * np.pi))
+    model = assemble(machine)
+    mass = np.diag(model.M) if model.M.ndim == 1 else model.M
+    full = np.sqrt(np.clip(eigh(model.K, mass, eigvals_only=True), 0, None)) / (2 * np.pi)
+    print("hand-built:", np.round(expected, 1))
+    assert len(expected) == 8 and 2000 < expected[1] < expected[2] < 3000 and expected[-1] > 15e3
+    for f in expected:
+        assert np.min(np.abs(full / f - 1)) < 1e-9, f
+
+
 def test_assembled_drive_train_has_the_torsional_chain_frequencies():
     """The model's M and K, assembled by the simulator, against the drive train built by hand from
     the preset: the chain of rotor inertias J_i joined by links k_i, the motor rotor held by the

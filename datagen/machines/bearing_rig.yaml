@@ -60,6 +60,7 @@ bearings:
       roughness: {value: 0.001, unit: um, source: "[A] effective roughness through the contact and the oil film, calibrated against healthy recordings"}
       correlation_length: {value: 0.1, unit: mm, source: "[A] about the contact length along the rolling direction"}
       ball_size_spread: {value: 0.1, unit: um, source: "[R] ball grade G10: diameter variation 0.25 um per lot"}
+      ovality: {value: 0, unit: um, source: "[A] a round motor end-shield bore; manifests draw 0-8 um (docs/realism.md)"}
   nde:
     <<: *skf6205
     position: {value: 250, unit: mm, source: "[A] fan-end bearing, at the shaft length"}

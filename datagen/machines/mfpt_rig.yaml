@@ -63,6 +63,7 @@ bearings:
       roughness: {value: 0.001, unit: um, source: "[A] as bearing_rig"}
       correlation_length: {value: 0.1, unit: mm, source: "[A] about the contact length along the rolling direction"}
       ball_size_spread: {value: 0.1, unit: um, source: "[R] ball grade G10: diameter variation 0.25 um per lot"}
+      ovality: {value: 0, unit: um, source: "[A] a round housing bore; the MFPT manifest draws 0-8 um (docs/realism.md)"}
   support:
     <<: *nice
     position: {value: 250, unit: mm, source: "[A] support bearing at the shaft length"}

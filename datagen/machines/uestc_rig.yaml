@@ -63,6 +63,7 @@ bearings:
       roughness: {value: 0.001, unit: um, source: "[A] as bearing_rig"}
       correlation_length: {value: 0.1, unit: mm, source: "[A] about the contact length along the rolling direction"}
       ball_size_spread: {value: 0.25, unit: um, source: "[R] ball grade G10-G16 of an insert bearing"}
+      ovality: {value: 0, unit: um, source: "[A] round; the UESTC manifest draws 0-8 um, the measured inner races striking twice a turn (docs/realism.md)"}
   support:
     <<: *uc205
     position: {value: 300, unit: mm, source: "[A] support bearing at the free end"}

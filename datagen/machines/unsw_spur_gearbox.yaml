@@ -87,6 +87,7 @@ bearings:
       roughness: {value: 0.001, unit: um, source: "[A] as the bearing_rig preset (calibrated on healthy recordings)"}
       correlation_length: {value: 0.1, unit: mm, source: "[A] about the contact length"}
       ball_size_spread: {value: 0.1, unit: um, source: "[R] ball grade G10"}
+      ovality: {value: 0, unit: um, source: "[A] a round housing bore"}
   input_nde:
     <<: *koyo1205
     position: {value: 150, unit: mm, source: "[A] second bearing, at the shaft length"}

@@ -176,8 +176,9 @@ def _statistics(frame, signals, geometry, progress: bool = False):
     """Realism statistics of each recording of ``frame`` (a row per recording, with ``label_name``), the
     envelope lines and the shaft-rate modulation at each row's ``speed_hz`` when the bearing ``geometry`` is known."""
     with bar_of(frame.itertuples(), total=len(frame), desc="statistics", enabled=progress) as bar:
-        rows = [recording_statistics(signals[r.sample_id][0], r.fs_hz, fault_lines(geometry, r.speed_hz) if geometry
-                                     else None, r.speed_hz * geometry.shaft_ratio if geometry else None) for r in bar]
+        rows = [recording_statistics(signals[r.sample_id][0], r.fs_hz,
+                                     *((fault_lines(geometry, r.speed_hz), r.speed_hz * geometry.shaft_ratio)
+                                       if geometry else ())) for r in bar]
     return pd.DataFrame(rows, index=frame.index).assign(label_name=frame["label_name"])
 
 

@@ -288,7 +288,7 @@ def test_an_oval_outer_race_makes_an_inner_race_defect_strike_twice_a_turn():
     half a turn apart: strikes every half turn, whose envelope holds the even harmonics only. Measured
     (2X + 4X) / (1X + 3X): 0.72 round, 1.34 oval (the weight's zone still adds odd ones); a negative
     ovality is refused."""
-    from datagen.diagnostics import envelope_spectrum
+    from datagen.diagnostics import band_amplitude, envelope_spectrum
     from datagen.diagnostics.realism import envelope_band, machine_geometry
 
     def even_over_odd(ovality):
@@ -297,7 +297,7 @@ def test_an_oval_outer_race_makes_an_inner_race_defect_strike_twice_a_turn():
         rec = simulate(m, default_scenario(m, "bearing_inner_race", {"size": 0.356e-3}), 1.0, seed=1)
         fr = rec.labels["speed_hz"] * machine_geometry(m).shaft_ratio
         f, s = envelope_spectrum(rec.primary, rec.fs, envelope_band(rec.fs))
-        h = [s[np.abs(f - k * fr) <= 0.02 * k * fr].max() for k in (1, 2, 3, 4)]
+        h = [band_amplitude(f, s, k * fr) for k in (1, 2, 3, 4)]
         return (h[1] + h[3]) / (h[0] + h[2])
 
     round_, oval = even_over_odd(0.0), even_over_odd(8e-6)

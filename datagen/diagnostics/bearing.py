@@ -282,7 +282,12 @@ def envelope_spectrum(signal, fs, band=None, squared=True, order=4, window=None)
     >>> dominant_line(freqs, amplitude, 50, 150)
     100.0
     """
-    env = envelope(signal, fs, band=band, squared=squared, order=order)
+    return _amplitude_spectrum(envelope(signal, fs, band=band, squared=squared, order=order), fs, window)
+
+
+def _amplitude_spectrum(env, fs, window=None):
+    """Frequencies and coherent-gain single-sided amplitude spectrum of ``env`` minus its mean (the
+    normalisation of :func:`envelope_spectrum`), for callers that also need the envelope itself."""
     n = env.size
     w = np.ones(n) if window is None else get_window(window, n)
     spec = np.abs(np.fft.rfft((env - env.mean()) * w)) / w.sum()

@@ -21,7 +21,7 @@ import pandas as pd
 from scipy.signal import welch
 
 from ..sim.scenario import FAULT_TYPES
-from .bearing import bandpass, bearing_frequencies, envelope, envelope_spectrum
+from .bearing import _amplitude_spectrum, band_amplitude, bandpass, bearing_frequencies, envelope
 from .stats import crest_factor, kurtosis, rms
 
 __all__ = ["BANDS_HZ", "LINES", "Line", "BearingGeometry", "welch_psd", "band_shares", "spectral_flatness",
@@ -323,17 +323,19 @@ def shaft_modulation(x, fs, shaft_hz, band=None, rel_tol=LINE_TOLERANCE):
     >>> round(shaft_modulation(x, fs, 25.0), 3)  # 2 * 0.5 / (1 + 0.5**2 / 2)
     0.889
     """
-    x = np.asarray(x, dtype=float)
-    band = envelope_band(fs) if band is None else band
-    if not 0 < shaft_hz * (1 + rel_tol) < 0.5 * fs or len(x) < 2 * fs / shaft_hz:
+    env = envelope(np.asarray(x, dtype=float), fs, envelope_band(fs) if band is None else band)
+    return _modulation(env, *_amplitude_spectrum(env, fs), shaft_hz, rel_tol)
+
+
+def _modulation(env, freqs, ses, shaft_hz, rel_tol=LINE_TOLERANCE):
+    """:func:`shaft_modulation` of the squared envelope ``env`` and its spectrum ``(freqs, ses)``."""
+    if not 0 < shaft_hz * (1 + rel_tol) < freqs[-1] or shaft_hz < 2 * freqs[1]:
         raise ValueError(f"shaft_hz = {shaft_hz:g} Hz: need a positive rate with two periods in the "
-                         f"{len(x) / fs:g} s record, below fs/2")
-    freqs, ses = envelope_spectrum(x, fs, band)
-    half = max(rel_tol * shaft_hz, 0.5 * (freqs[1] - freqs[0]))
-    mean = float(np.mean(envelope(x, fs, band)))
+                         f"{1 / freqs[1]:g} s record, below fs/2")
+    mean = float(np.mean(env))
     if not mean > 0:
         raise ValueError("the envelope is zero in the demodulation band: the modulation depth is undefined")
-    return float(ses[np.abs(freqs - shaft_hz) <= half].max()) / mean
+    return band_amplitude(freqs, ses, shaft_hz, rel_tol) / mean
 
 
 def machine_geometry(machine, sensor=None):
@@ -444,11 +446,12 @@ def recording_statistics(x, fs, lines=None, shaft_hz=None):
     out["flatness"] = spectral_flatness(x, fs)
     if fs > ENVELOPE_LOW_HZ / ENVELOPE_HIGH_FRACTION and len(x) > 64:  # room for the band-pass's edges
         out["kurtosis_high"] = float(kurtosis(bandpass(x, fs, envelope_band(fs))))
-    if lines:
-        freqs, ses = envelope_spectrum(x, fs, envelope_band(fs))
-        out |= {f"prominence_{name}": line_prominence(freqs, ses, f0).prominence for name, f0 in lines.items()}
-    if shaft_hz:
-        out["modulation_shaft"] = shaft_modulation(x, fs, shaft_hz)
+    if lines or shaft_hz:  # one squared envelope for the lines and the modulation
+        env = envelope(x, fs, envelope_band(fs))
+        freqs, ses = _amplitude_spectrum(env, fs)
+        out |= {f"prominence_{name}": line_prominence(freqs, ses, f0).prominence for name, f0 in (lines or {}).items()}
+        if shaft_hz:
+            out["modulation_shaft"] = _modulation(env, freqs, ses, shaft_hz)
     return out
 
 

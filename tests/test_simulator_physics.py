@@ -293,6 +293,18 @@ def test_fault_on_another_bearing_and_row():
         default_scenario(m, "bearing_inner_race", {"row": 2})
 
 
+def spring_matrix(n: int, springs) -> np.ndarray:
+    """Stiffness matrix of ``n`` coordinates joined by springs ``(i, j, k)``; ``j`` None grounds ``i``."""
+    K = np.zeros((n, n))
+    for i, j, k in springs:
+        K[i, i] += k
+        if j is not None:
+            K[j, j] += k
+            K[i, j] -= k
+            K[j, i] -= k
+    return K
+
+
 def test_assembled_pedestals_have_the_hand_built_frequencies():
     """The lateral support assembled by the simulator against the one built by hand from the preset: per
     direction, the casing mode (m_c on m_c (2 pi f_c)^2 to ground) carrying each bearing's pedestal (m_p on
@@ -315,14 +327,8 @@ def test_assembled_pedestals_have_the_hand_built_frequencies():
             if d == "y":
                 masses.append(p.resonator_mass)
                 springs.append((len(masses) - 1, len(masses) - 2, p.resonator_mass * (2 * np.pi * p.resonator_frequency) ** 2))
-        K = np.zeros((len(masses), len(masses)))
-        for i, j, k in springs:
-            K[i, i] += k
-            if j is not None:
-                K[j, j] += k
-                K[i, j] -= k
-                K[j, i] -= k
-        expected += list(np.sqrt(eigh(K, np.diag(masses), eigvals_only=True)) / (2 * np.pi))
+        expected += list(np.sqrt(eigh(spring_matrix(len(masses), springs), np.diag(masses), eigvals_only=True))
+                         / (2 * np.pi))
     model = assemble(machine)
     mass = np.diag(model.M) if model.M.ndim == 1 else model.M
     full = np.sqrt(np.clip(eigh(model.K, mass, eigvals_only=True), 0, None)) / (2 * np.pi)
@@ -342,13 +348,8 @@ def test_assembled_drive_train_has_the_torsional_chain_frequencies():
     machine = load_machine("bearing_rig")
     tor = machine.torsion
     names = list(tor.rotors)
-    K = np.zeros((len(names), len(names)))
-    for link in tor.links:
-        i, j = names.index(link.a), names.index(link.b)
-        K[[i, j], [i, j]] += link.stiffness
-        K[i, j] -= link.stiffness
-        K[j, i] -= link.stiffness
-    K[names.index(tor.motor), names.index(tor.motor)] += tor.motor_stiffness
+    K = spring_matrix(len(names), [(names.index(link.a), names.index(link.b), link.stiffness) for link in tor.links]
+                      + [(names.index(tor.motor), None, tor.motor_stiffness)])
     chain = np.sqrt(eigh(K, np.diag([r.inertia for r in tor.rotors.values()]), eigvals_only=True)) / (2 * np.pi)
     model = simulate(machine, default_scenario(machine), 0.01, 0, Settings(record_forces=True)).diagnostics[
         "operating_point"].model

@@ -25,6 +25,8 @@ References
 ----------
 Decker, H.J., Handschuh, R.F., Zakrajsek, J.J. (1994). An enhancement to the NA4 gear vibration
 diagnostic parameter. NASA TM-106553.
+Dempsey, P.J., Zakrajsek, J.J. (2001). Minimizing load effects on NA4 gear vibration diagnostic
+parameter. NASA TM-2001-210671.
 Lebold, M., McClintic, K., Campbell, R., Byington, C., Maynard, K. (2000). Review of vibration
 analysis methods for gearbox diagnostics and prognostics. Proc. 54th MFPT Meeting, 623-634.
 Martin, H.R. (1989). Statistical moment analysis as a means of surface damage detection. Proc. 7th
@@ -239,12 +241,25 @@ def _regular_orders(n_teeth, n_harmonics, n_sidebands):
 
 
 def regular(tsa, n_teeth, n_harmonics=2, n_sidebands=0):
-    r"""Regular meshing signal of a one-revolution TSA: its shaft orders :math:`1..H` and mesh orders
-    :math:`hZ \pm s`, :math:`s = 0..S` (``n_sidebands`` default 0, as MATLAB ``tsaregular``).
+    r"""Regular meshing signal of a one-revolution TSA.
 
-    Returns :math:`y = \mathcal{F}^{-1}\{X_k\,[k \in \mathcal{O}]\}`, :math:`N` points, zero mean, with
-    :math:`\mathcal{O}` the kept orders (Stewart 1977; Lebold et al. 2000; Vecer et al. 2005).
+    The shaft orders :math:`1..H` and the mesh orders :math:`hZ \pm s`, :math:`s = 0..S`, kept by bin
+    zeroing: :math:`y = \mathcal{F}^{-1}\{X_k\,[k \in \mathcal{O}]\}` (Stewart 1977; Lebold et al.
+    2000; Vecer et al. 2005).
 
+    Parameters
+    ----------
+    tsa, n_teeth, n_harmonics, n_sidebands
+        :math:`N`-point TSA, :math:`Z`, :math:`H`, :math:`S` (module docstring); here :math:`S`
+        defaults to 0, as MATLAB ``tsaregular``.
+
+    Returns
+    -------
+    ndarray
+        :math:`y`, :math:`N` points, zero mean.
+
+    Examples
+    --------
     >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
     >>> impact = mesh + (np.arange(256) == 96)
     >>> round(float(np.abs(regular(impact, 32) - mesh).max()), 4)  # the impact's share of orders 1, 2, 32, 64
@@ -256,13 +271,24 @@ def regular(tsa, n_teeth, n_harmonics=2, n_sidebands=0):
 
 
 def residual(tsa, n_teeth, n_harmonics=2):
-    r"""Residual signal :math:`r = \bar{x} - \langle\bar{x}\rangle - y`: the TSA without its mean and the
-    :func:`regular` signal (no sidebands; MATLAB ``tsaresidual``). Higher shaft orders and all sidebands
-    remain. Used by NA4.
+    r"""Residual signal: the TSA without its mean and its :func:`regular` signal (no sidebands).
 
-    It is the :func:`difference` signal with ``n_sidebands=0``; some authors also remove the first
-    sidebands and call the result residual, which is the difference signal here.
+    :math:`r = \bar{x} - \langle\bar{x}\rangle - y`, as MATLAB ``tsaresidual``; higher shaft orders and
+    all sidebands remain. It is the :func:`difference` signal with ``n_sidebands=0`` (some authors
+    also remove the first sidebands and call the result residual). Used by NA4.
 
+    Parameters
+    ----------
+    tsa, n_teeth, n_harmonics
+        :math:`N`-point TSA, :math:`Z`, :math:`H` (module docstring).
+
+    Returns
+    -------
+    ndarray
+        :math:`r`, :math:`N` points.
+
+    Examples
+    --------
     >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
     >>> float(np.abs(residual(mesh, 32)).max()) < 1e-12
     True
@@ -271,8 +297,7 @@ def residual(tsa, n_teeth, n_harmonics=2):
 
 
 def difference(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""Difference signal: the residual without the sidebands :math:`hZ \pm s`, :math:`s = 1..S`, of the
-    mesh harmonics (``n_sidebands`` default 1, MATLAB ``tsadifference``).
+    r"""Difference signal: the residual without the sidebands :math:`hZ \pm s`, :math:`s = 1..S`.
 
     .. math:: d = \mathcal{F}^{-1}\{X_k\,[k \notin \{0\} \cup \{1..H\} \cup
               \{hZ + s : h = 1..H,\ |s| \le S\}]\}
@@ -280,6 +305,18 @@ def difference(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
     A localised tooth fault (crack, spall) shows as a short transient in :math:`d` once the regular
     meshing pattern and its modulation sidebands are gone. Used by FM4, M6A, M8A, ER.
 
+    Parameters
+    ----------
+    tsa, n_teeth, n_harmonics, n_sidebands
+        :math:`N`-point TSA, :math:`Z`, :math:`H`, :math:`S` (module docstring; MATLAB's defaults).
+
+    Returns
+    -------
+    ndarray
+        :math:`d`, :math:`N` points, zero mean.
+
+    Examples
+    --------
     >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
     >>> impact = mesh + (np.arange(256) == 96)
     >>> int(np.argmax(difference(impact, 32)))
@@ -319,6 +356,17 @@ def fm0(tsa, n_teeth, n_harmonics=2):
     when the peak-to-peak grows without the mesh tones (a localised fault) and falls when the mesh
     tones grow (heavy wear).
 
+    Parameters
+    ----------
+    tsa, n_teeth, n_harmonics
+        :math:`N`-point TSA, :math:`Z`, :math:`H` (module docstring).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
     >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
     >>> impact = mesh + (np.arange(256) == 96)
     >>> round(fm0(mesh, 32), 6), round(fm0(impact, 32), 2)
@@ -331,11 +379,23 @@ def fm0(tsa, n_teeth, n_harmonics=2):
 
 
 def fm4(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""FM4: normalised kurtosis of the :func:`difference` signal (Stewart 1977): 3 for a Gaussian
-    difference signal, 1.5 for a sinusoid, large for an isolated transient.
+    r"""FM4: normalised kurtosis of the :func:`difference` signal (Stewart 1977).
+
+    3 for a Gaussian difference signal, 1.5 for a sinusoid, large for an isolated transient.
 
     .. math:: \mathrm{FM4} = \frac{N\sum_{i=1}^N (d_i - \bar d)^4}{\left[\sum_{i=1}^N (d_i - \bar d)^2\right]^2}
 
+    Parameters
+    ----------
+    tsa, n_teeth, n_harmonics, n_sidebands
+        :math:`N`-point TSA, :math:`Z`, :math:`H`, :math:`S` (module docstring).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
     >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
     >>> impact = mesh + (np.arange(256) == 96)
     >>> round(fm4(impact, 32))
@@ -345,11 +405,23 @@ def fm4(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
 
 
 def m6a(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""M6A: normalised sixth moment of the :func:`difference` signal (Martin 1989): 15 for Gaussian,
-    2.5 for a sinusoid; more sensitive than FM4 to a few large peaks.
+    r"""M6A: normalised sixth moment of the :func:`difference` signal (Martin 1989).
+
+    15 for Gaussian, 2.5 for a sinusoid; more sensitive than FM4 to a few large peaks.
 
     .. math:: \mathrm{M6A} = \frac{N^2\sum (d_i - \bar d)^6}{\left[\sum (d_i - \bar d)^2\right]^3}
 
+    Parameters
+    ----------
+    tsa, n_teeth, n_harmonics, n_sidebands
+        :math:`N`-point TSA, :math:`Z`, :math:`H`, :math:`S` (module docstring).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
     >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
     >>> impact = mesh + (np.arange(256) == 96)
     >>> m6a(impact, 32) > fm4(impact, 32) ** 2
@@ -359,14 +431,26 @@ def m6a(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
 
 
 def m8a(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""M8A: normalised eighth moment of the :func:`difference` signal (Martin 1989): 105 for Gaussian,
-    4.375 for a sinusoid.
+    r"""M8A: normalised eighth moment of the :func:`difference` signal (Martin 1989).
+
+    105 for Gaussian, 4.375 for a sinusoid.
 
     .. math:: \mathrm{M8A} = \frac{N^3\sum (d_i - \bar d)^8}{\left[\sum (d_i - \bar d)^2\right]^4}
 
     The power of the denominator is :math:`N^3` (some public code uses :math:`N^2`, which divides
     M8A by :math:`N`).
 
+    Parameters
+    ----------
+    tsa, n_teeth, n_harmonics, n_sidebands
+        :math:`N`-point TSA, :math:`Z`, :math:`H`, :math:`S` (module docstring).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
     >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
     >>> impact = mesh + (np.arange(256) == 96)
     >>> m8a(impact, 32) > m6a(impact, 32) > fm4(impact, 32)
@@ -376,10 +460,23 @@ def m8a(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
 
 
 def er(tsa, n_teeth, n_harmonics=2, n_sidebands=1):
-    r"""Energy ratio :math:`\mathrm{RMS}(d) / \mathrm{RMS}(y)` of the :func:`difference` and the
-    :func:`regular` signal (no sidebands) (Swansson 1980). ER rises for heavy, distributed wear, when
-    energy moves from the regular meshing pattern into the rest of the signal.
+    r"""Energy ratio of the :func:`difference` and the :func:`regular` signal (Swansson 1980).
 
+    :math:`\mathrm{ER} = \mathrm{RMS}(d) / \mathrm{RMS}(y)`, :math:`y` without sidebands. ER rises
+    for heavy, distributed wear, when energy moves from the regular meshing pattern into the rest
+    of the signal.
+
+    Parameters
+    ----------
+    tsa, n_teeth, n_harmonics, n_sidebands
+        :math:`N`-point TSA, :math:`Z`, :math:`H`, :math:`S` (module docstring).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
     >>> mesh = np.cos(2 * np.pi * 32 * np.arange(256) / 256)
     >>> impact = mesh + (np.arange(256) == 96)
     >>> round(er(impact, 32), 3)

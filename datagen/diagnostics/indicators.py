@@ -90,6 +90,8 @@ class MachineInfo(NamedTuple):
 def indicator_names(info: MachineInfo) -> tuple[str, ...]:
     """The keys :func:`recording_indicators` returns for a machine, in order.
 
+    Examples
+    --------
     >>> indicator_names(MachineInfo(n_teeth=32))[:6]
     ('rms', 'kurtosis', 'crest_factor', 'tsa_rms', 'tsa_kurtosis', 'tsa_crest_factor')
     """
@@ -157,7 +159,15 @@ def _gear_indicators(avg, z):
 
 def demodulation_band(fc, bandwidth, fs):
     """The band-pass ``(f_lo, f_hi)`` (Hz) of a kurtogram band of centre `fc` and width `bandwidth`,
-    kept 0.1 % of `fs` inside ``(0, fs/2)`` so that it is a valid band-pass."""
+    kept 0.1 % of `fs` inside ``(0, fs/2)`` so that it is a valid band-pass.
+
+    Examples
+    --------
+    >>> demodulation_band(3000.0, 1000.0, fs=12000.0)
+    (2500.0, 3500.0)
+    >>> demodulation_band(500.0, 2000.0, fs=12000.0)  # clipped at 0.1 % of fs above 0 Hz
+    (12.0, 1500.0)
+    """
     edge = 1e-3 * fs
     return max(fc - bandwidth / 2, edge), min(fc + bandwidth / 2, fs / 2 - edge)
 

@@ -390,7 +390,7 @@ def test_shards_are_checked_against_the_index_once_per_process(tmp_path, monkeyp
     skips the check."""
     build(tmp_path)
     hashed, real = [], storage.sha256_file
-    monkeypatch.setattr(storage, "sha256_file", lambda path, fs=None: hashed.append(os.path.basename(path)) or real(path, fs))
+    monkeypatch.setattr(storage.shards, "sha256_file", lambda path, fs=None: hashed.append(os.path.basename(path)) or real(path, fs))
     d = open_dataset(tmp_path)
     for ds in (d, d, open_dataset(tmp_path)):
         ds.to_table("train", ["sample_id"])

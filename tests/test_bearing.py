@@ -382,3 +382,20 @@ def test_race_surface_waviness_orders_and_roughness_spectrum():
     assert r.std() == pytest.approx(0.05e-6)
     with pytest.raises(ValueError, match="n:"):
         brg.race_surface(rng, 20, C, 0.1e-6, 12, 0.0, 0.3e-3)
+
+
+@pytest.mark.parametrize("field, value, given", [("radial_clearance", -10e-6, "-10 um"), ("ball_diameter", 40e-3, "40 mm"),
+                                                 ("n_balls", 2, 2)])
+def test_the_physics_refuses_a_bearing_for_the_reason_the_loader_does(field, value, given):
+    """One set of bearing rules (machines/rules.py) for the machine loader and the physics' own checks."""
+    import dataclasses
+
+    from datagen.machines.load import MachineError, load_machine
+
+    with pytest.raises(MachineError) as refused:
+        load_machine("bearing_rig", {f"bearings.de.{field}": given})
+    reason = str(refused.value).rsplit(f"bearings.de.{field}: ", 1)[1]
+    bearing = dataclasses.replace(load_machine("bearing_rig").bearings["de"], **{field: value})
+    with pytest.raises(ValueError) as physics:
+        brg.hertz_constant(bearing)
+    assert str(physics.value) == f"bearing.{field}: {reason}"

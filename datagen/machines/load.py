@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 from ..inputs import Problems, YAMLProblem, did_you_mean, read_yaml, report, unknown_key
 from ..units import SI_UNITS, ValueProblem, as_number, parse_quantity, to_si, unit_factor
-from .rules import SPEC, gear_problems, rule_problem
+from .rules import SPEC, bearing_problems, gear_problems, rule_problem
 from .schema import Machine, Material
 
 PRESET_DIR = Path(__file__).parent
@@ -431,16 +431,7 @@ def _check_positions(m: Machine) -> list[str]:
 
 
 def _check_bearings(m: Machine) -> list[str]:
-    out = []
-    for name, b in m.bearings.items():
-        if b.ball_diameter >= b.pitch_diameter:
-            out.append(f"bearings.{name}.ball_diameter: must be smaller than pitch_diameter ({b.pitch_diameter:g} m)")
-        if b.radial_clearance >= b.ball_diameter:
-            out.append(f"bearings.{name}.radial_clearance: must be smaller than ball_diameter ({b.ball_diameter:g} m)")
-        if b.radial_clearance <= -1e-3 * b.ball_diameter:
-            out.append(f"bearings.{name}.radial_clearance: a preload (negative clearance) must stay below "
-                       f"0.1 % of the ball diameter ({1e-3 * b.ball_diameter:g} m)")
-    return out
+    return [p for name, b in m.bearings.items() for p in bearing_problems(b, f"bearings.{name}")]
 
 
 def _check_gears(m: Machine) -> list[str]:

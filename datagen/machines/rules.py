@@ -251,6 +251,21 @@ def field_problems(obj, path: str) -> list[str]:
     return out
 
 
+def bearing_problems(bearing: Bearing, path: str) -> list[str]:
+    """The rules between the fields of ``bearing``: balls smaller than the pitch circle, a clearance
+    smaller than a ball, and a preload (negative clearance) below 0.1 % of the ball diameter."""
+    out = []
+    d = bearing.ball_diameter
+    if d >= bearing.pitch_diameter:
+        out.append(f"{path}.ball_diameter: must be smaller than pitch_diameter ({bearing.pitch_diameter:g} m)")
+    if bearing.radial_clearance >= d:
+        out.append(f"{path}.radial_clearance: must be smaller than ball_diameter ({d:g} m)")
+    if bearing.radial_clearance <= -1e-3 * d:
+        out.append(f"{path}.radial_clearance: a preload (negative clearance) must stay below "
+                   f"0.1 % of the ball diameter ({1e-3 * d:g} m)")
+    return out
+
+
 def gear_problems(gear: Gear, path: str) -> list[str]:
     """The rules between the fields of ``gear``: an integer number of teeth, a dedendum deeper than the
     addendum (a tip clearance), and a bore inside the root circle."""

@@ -35,6 +35,7 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
+from datagen.machines.rules import bearing_problems, field_problems
 from datagen.machines.schema import Bearing
 from datagen.sim.scenario import BEARING_FAULTS, EXTENTS, BearingFault
 
@@ -108,17 +109,9 @@ def _outer_conformity(bearing: Bearing) -> float:
 
 
 def _check_geometry(bearing: Bearing) -> None:
-    d, pitch = bearing.ball_diameter, bearing.pitch_diameter
-    if not d > 0.0:
-        raise ValueError("ball_diameter: must be > 0")
-    if not pitch > d:
-        raise ValueError("pitch_diameter: must exceed ball_diameter")
-    if not 0.0 <= bearing.contact_angle < 0.5 * math.pi:
-        raise ValueError("contact_angle: must be in [0, pi/2)")
-    if bearing.n_balls < 3:
-        raise ValueError("n_balls: need at least 3 balls per row")
-    if bearing.n_rows < 1:
-        raise ValueError("n_rows: must be >= 1")
+    problems = field_problems(bearing, "bearing") + bearing_problems(bearing, "bearing")  # the machine's own rules
+    if problems:
+        raise ValueError("; ".join(problems))
 
 
 def hertz_constant(bearing: Bearing) -> float:

@@ -87,63 +87,83 @@ class Reference:
         self.omega = TWO_PI * rec.labels["speed_hz"]  # the loaded motor's speed
         t = d["t_internal"]
         self.t0 = t[0] - (t[1] - t[0])  # the integration starts one step before the first sample
+        # what forces() looks up at every call, built once: the race surfaces' angle grid (the tables
+        # close the turn), each defect's depth-table grid and the balls of its row, and each mesh's
+        # tables over one period closed by their first point
+        self._surface_grid = np.linspace(0.0, TWO_PI, fm.surf_outer.shape[1])
+        self._defect_grids = [(dd, np.linspace(0.0, fm.d_extent[dd], fm.d_table[dd].size),
+                               np.arange(fm.d_first[dd], fm.d_first[dd] + fm.d_count[dd])) for dd in range(len(fm.d_kind))]
+        self._mesh_tables = []
+        for m in range(self.n_m):
+            period = fm.mesh_period[m]
+            self._mesh_tables.append((np.arange(period + 1), np.append(fm.k_table[m, :period], fm.k_table[m, 0]),
+                                      np.append(fm.e_table[m, :period], fm.e_table[m, 0])))
 
     def forces(self, q, qd, th):
         fm, xi = self.fm, self.G @ q
         out = np.zeros(len(xi))  # generalised nonlinear forces (restoring)
-        for b in range(self.n_b):
-            nj = fm.n_j[b]
-            phi_c = fm.cage0[b] + fm.cage_rate[b] * th
-            ang = phi_c + fm.ball_off[b, :nj]
-            grid = np.linspace(0.0, TWO_PI, fm.surf_outer.shape[1])  # the tables close the turn
-            surface = (np.interp(ang % TWO_PI, grid, fm.surf_outer[b])
-                       + np.interp((ang - fm.ring_rate[b] * th) % TWO_PI, grid, fm.surf_inner[b]))
-            depth, width, race = np.zeros(nj), np.zeros(nj), np.zeros(nj, dtype=int)
-            for dd in np.flatnonzero(fm.d_bearing == b):
-                extent, table = fm.d_extent[dd], fm.d_table[dd]
-                grid = np.linspace(0.0, extent, table.size)
+        n_b, grid = self.n_b, self._surface_grid
+        # every bearing's balls at once, a row per bearing (the balls past a bearing's n_j are dropped
+        # where the forces are summed)
+        ang = (fm.cage0 + fm.cage_rate * th)[:, None] + fm.ball_off
+        on_outer, on_inner = ang % TWO_PI, (ang - (fm.ring_rate * th)[:, None]) % TWO_PI
+        surface = np.empty_like(ang)
+        for b in range(n_b):
+            surface[b] = np.interp(on_outer[b], grid, fm.surf_outer[b]) + np.interp(on_inner[b], grid, fm.surf_inner[b])
+        ca = fm.cos_alpha[:, None]
+        c, s = np.cos(ang), np.sin(ang)
+        intact = np.maximum((xi[0:2 * n_b:2, None] * c + xi[1:2 * n_b:2, None] * s - fm.clearance[:, None] - fm.ball_gap
+                             - surface) * ca, 0.0)
+        Q = fm.hertz[:, None] * intact**1.5  # the intact Hertz law
+        if len(fm.d_kind):
+            depth, width, race = np.zeros(ang.shape), np.zeros(ang.shape), np.zeros(ang.shape, dtype=int)
+            for dd, d_grid, js in self._defect_grids:
+                b, extent, table = fm.d_bearing[dd], fm.d_extent[dd], fm.d_table[dd]
                 pos = fm.d_pos0[dd] + fm.d_rate[dd] * th
                 if fm.d_kind[dd] == 2:  # ball spot: faces the outer race, half a spin later the inner
                     j = fm.d_first[dd] + fm.d_ball[dd]
                     for half in (0, 1):
                         rel = (pos + half * np.pi) % TWO_PI
                         if rel < extent:
-                            depth[j] += np.interp(rel, grid, table)
-                            width[j], race[j] = fm.d_width[dd], half
+                            depth[b, j] += np.interp(rel, d_grid, table)
+                            width[b, j], race[b, j] = fm.d_width[dd], half
                 else:
-                    js = np.arange(fm.d_first[dd], fm.d_first[dd] + fm.d_count[dd])
-                    rel = (ang[js] - pos) % TWO_PI
+                    rel = (ang[b, js] - pos) % TWO_PI
                     inside = rel < extent
-                    depth[js[inside]] += np.interp(rel[inside], grid, table)
-                    width[js[inside]], race[js[inside]] = fm.d_width[dd], fm.d_kind[dd]
-            ca = fm.cos_alpha[b]
-            c, s = np.cos(ang), np.sin(ang)
-            intact = np.maximum((xi[2 * b] * c + xi[2 * b + 1] * s - fm.clearance[b] - fm.ball_gap[b, :nj] - surface) * ca, 0.0)
-            delta = np.maximum(intact - depth * ca, 0.0)
-            # the share of each contact over a defect centred on it (a Hertz ellipse of half-width a across)
-            share = np.array([brg.contact_share(0.0, w, np.sqrt(fm.ellipse[b, r] * h)) if dp > 0 else 0.0
-                              for w, r, h, dp in zip(width, race, intact, depth)])
-            Q = fm.hertz[b] * ((1 - share) * intact**1.5 + share * delta**1.5)
-            out[2 * b], out[2 * b + 1] = -ca * (Q @ c), -ca * (Q @ s)
+                    depth[b, js[inside]] += np.interp(rel[inside], d_grid, table)
+                    width[b, js[inside]], race[b, js[inside]] = fm.d_width[dd], fm.d_kind[dd]
+            # the share of each contact over a defect centred on it (a Hertz ellipse of half-width a
+            # across) loses the defect's depth from its approach
+            for b, j in zip(*np.nonzero(depth > 0)):
+                share = brg.contact_share(0.0, width[b, j], np.sqrt(fm.ellipse[b, race[b, j]] * intact[b, j]))
+                delta = max(intact[b, j] - depth[b, j] * ca[b, 0], 0.0)
+                Q[b, j] = fm.hertz[b] * ((1 - share) * intact[b, j]**1.5 + share * delta**1.5)
+        for b in range(n_b):
+            nj = fm.n_j[b]
+            out[2 * b], out[2 * b + 1] = -ca[b, 0] * (Q[b, :nj] @ c[b, :nj]), -ca[b, 0] * (Q[b, :nj] @ s[b, :nj])
         v = self.G[2 * self.n_b:] @ qd
         for m in range(self.n_m):
             i = 2 * self.n_b + m
-            period = fm.mesh_period[m]
-            pos = (fm.mesh_phase0[m] + fm.mesh_rate[m] * th) % period
-            grid = np.arange(period + 1)
-            k = np.interp(pos, grid, np.append(fm.k_table[m, :period], fm.k_table[m, 0]))
-            e = np.interp(pos, grid, np.append(fm.e_table[m, :period], fm.e_table[m, 0]))
+            pos = (fm.mesh_phase0[m] + fm.mesh_rate[m] * th) % fm.mesh_period[m]
+            grid, k_table, e_table = self._mesh_tables[m]
+            k = np.interp(pos, grid, k_table)
+            e = np.interp(pos, grid, e_table)
             dl, cm, bl = xi[i] - e, fm.c_mesh[m], fm.backlash[m]
             f = max(k * dl + cm * v[m], 0.0) if dl > 0 else (min(k * (dl + bl) + cm * v[m], 0.0) if dl < -bl else 0.0)
             out[i] = -f
         return out
 
     def accel(self, t, q, qd):
+        return self.accel_and_forces(t, q, qd)[0]
+
+    def accel_and_forces(self, t, q, qd):
+        """The accelerations and the nonlinear forces (:meth:`forces`) at time ``t``."""
         th = self.omega * (t - self.t0)
         exc, kin = self.excitation, self.kinematics
         tt = np.array([t])
         f = self.F + exc.B @ exc.values(tt, kin, kin.angle(tt))[0]
-        return self.M_inv @ (f - self.C @ qd - self.K @ q + self.G.T @ self.forces(q, qd, th))
+        fnl = self.forces(q, qd, th)
+        return self.M_inv @ (f - self.C @ qd - self.K @ q + self.G.T @ fnl), fnl
 
     def solve(self, t_eval, max_step=np.inf, rtol=1e-9, atol_scale=1.0):
         """Sensor accelerations and nonlinear forces at ``t_eval``; ``atol_scale`` scales the absolute
@@ -154,8 +174,7 @@ class Reference:
         sol = solve_ivp(lambda t, y: np.concatenate([y[n:], self.accel(t, y[:n], y[n:])]), (self.t0, t_eval[-1]),
                         y0, method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step)
         assert sol.success, sol.message
-        acc = np.array([self.accel(t, y[:n], y[n:]) for t, y in zip(sol.t, sol.y.T)])
-        frc = np.array([self.forces(y[:n], y[n:], self.omega * (t - self.t0)) for t, y in zip(sol.t, sol.y.T)])
+        acc, frc = map(np.array, zip(*(self.accel_and_forces(t, y[:n], y[n:]) for t, y in zip(sol.t, sol.y.T))))
         return acc @ self.sensor_rows.T, frc
 
     def errors(self, rec):

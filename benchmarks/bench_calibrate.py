@@ -1,6 +1,6 @@
 """Time of ``datagen calibrate`` for one rig from 10 recordings of 10 s (figures printed, nothing asserted).
 
-    python benchmarks/bench_calibrate.py [--recordings 10] [--duration 10] [--jobs 2] [--smoke]
+    python benchmarks/bench_calibrate.py [--recordings 10] [--duration 10] [--jobs 2] [--max-modes N] [--smoke]
 
 The recordings are simulated from ``uestc_rig`` with three fixed path modes instead of its drawn path
 and housing modes, a coloured background and a 50 Hz line, at speeds spread over +-5 % (a measured
@@ -8,7 +8,8 @@ tacho each), and imported; then the command runs from the preset as it is, in a 
 (``python -m datagen.cli calibrate ... --machine uestc_rig --jobs N``), after one warm-up run that
 fills the JIT cache. Prints the wall time of the command (goal: under a minute on 2 cores) and of its
 parts (the simulation of the structure, the fit), and the recovered modes against the true ones.
-``--smoke``: 2 recordings of 1 s on 1 job, no warm-up, for the test suite.
+``--smoke``: 2 recordings of 1 s on 1 job, at most 2 path modes fitted (``--max-modes 2``), no
+warm-up, for the test suite.
 """
 from __future__ import annotations
 
@@ -54,15 +55,17 @@ def measured(folder: Path, n: int, duration: float) -> Path:
     return folder / "measured"
 
 
-def timed_run(data: Path, out: Path, jobs: int) -> tuple[float, str]:
+def timed_run(data: Path, out: Path, jobs: int, max_modes: int | None = None) -> tuple[float, str]:
     cmd = [sys.executable, "-m", "datagen.cli", "calibrate", str(data), "--machine", "uestc_rig",
            "--out", str(out / "m.yaml"), "--manifest-out", str(out / "f.yaml"), "--jobs", str(jobs)]
+    if max_modes is not None:
+        cmd += ["--max-modes", str(max_modes)]
     start = time.perf_counter()
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, check=True)
     return time.perf_counter() - start, done.stdout
 
 
-def parts(data: Path, jobs: int) -> dict:
+def parts(data: Path, jobs: int, max_modes: int | None = None) -> dict:
     """The command's two costly steps timed in this process."""
     from datagen.calibrate import pipeline
 
@@ -82,7 +85,8 @@ def parts(data: Path, jobs: int) -> dict:
         return out
 
     pipeline.simulate_recordings, pipeline.fit_path = sim, fit
-    c = pipeline.calibrate(str(data), "uestc_rig", jobs=jobs)
+    c = pipeline.calibrate(str(data), "uestc_rig", jobs=jobs,
+                           **({} if max_modes is None else {"max_modes": max_modes}))
     pipeline.simulate_recordings, pipeline.fit_path = real_sim, real_fit
     return {**times, "modes": c.joint.modes}
 
@@ -92,18 +96,19 @@ def main() -> None:
     ap.add_argument("--recordings", type=int, default=10)
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--smoke", action="store_true", help="2 recordings of 1 s on 1 job, no warm-up")
+    ap.add_argument("--max-modes", type=int, help="most path modes fitted (default: the command's, 12)")
+    ap.add_argument("--smoke", action="store_true", help="2 recordings of 1 s on 1 job, at most 2 path modes, no warm-up")
     args = ap.parse_args()
     n, duration = (2, 1.0) if args.smoke else (args.recordings, args.duration)
     if args.smoke:
-        args.jobs = 1
+        args.jobs, args.max_modes = 1, 2  # the greedy fit's cost grows with each mode it adds
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         data = measured(tmp, n, duration)
         if not args.smoke:
-            timed_run(data, tmp, args.jobs)  # warm-up: the JIT cache of the workers
-        wall, stdout = timed_run(data, tmp, args.jobs)
-        p = parts(data, args.jobs)
+            timed_run(data, tmp, args.jobs, args.max_modes)  # warm-up: the JIT cache of the workers
+        wall, stdout = timed_run(data, tmp, args.jobs, args.max_modes)
+        p = parts(data, args.jobs, args.max_modes)
     print(f"calibrate {n} recordings of {duration:g} s on {args.jobs} jobs: {wall:.1f} s wall (goal < 60 s for 10 x 10 s "
           f"on 2 cores); structure simulated in {p['simulate']:.1f} s, PSD fits {p['fit']:.1f} s")
     for got, want in zip(p["modes"], MODES):

@@ -28,7 +28,8 @@ from datagen.machines.load import load_machine
 from datagen.sim.cms import casing_superelement, cms_model
 from datagen.sim.simulate import Settings, default_scenario, simulate
 
-SMOKE_CASING = {"cms.casing.element_size": 0.03, "cms.casing.element_order": 1, "cms.casing.n_modes": 60}
+SMOKE_CASING = {"cms.casing.element_size": 0.03, "cms.casing.element_order": 1, "cms.casing.n_modes": 60,
+                "cms.casing.impulse_response_f_max": 5e3}
 
 
 def speed(machine, settings: Settings, duration: float) -> dict:
@@ -46,8 +47,8 @@ def main():
     ap.add_argument("--duration", type=float, default=5.0)
     ap.add_argument("--skip-impulse-response", action="store_true")
     ap.add_argument("--smoke", action="store_true", help="a coarse casing (30 mm trilinear elements, 60 modes; "
-                    "reduced, not read from the cache, on first use) and 0.02 s: a quick run of every measurement, "
-                    "figures meaningless")
+                    "reduced, not read from the cache, on first use), the impulse responses' modes below 5 kHz and "
+                    "0.02 s: a quick run of every measurement, figures meaningless")
     args = ap.parse_args()
     if args.smoke:
         args.duration = 0.02

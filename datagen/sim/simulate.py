@@ -4,7 +4,8 @@ Steps: mesh stiffness tables and bearing defect profiles from geometry; statics 
 (:mod:`datagen.sim.statics`); diagonalisation for the step ``h = 1 / (oversampling fs_out)``
 (:mod:`datagen.sim.integrate`); the compiled loop over blocks of steps, whose time-dependent inputs
 (nominal shaft angles, cage angles, mesh stiffness, load and inertial torques) are computed per
-block with numpy; zero-phase anti-alias filtering and decimation to ``fs_out``; tacho and noise.
+block with numpy; the virtual sensors (:mod:`datagen.sim.virtual_sensor`: zero-phase anti-alias
+filtering and decimation to ``fs_out``); tacho and noise.
 
 Fidelity ``lpm`` is the lumped-parameter model (:mod:`datagen.sim.lpm`); ``cms`` replaces its casing,
 pedestals and shaft springs with Craig-Bampton superelements (:mod:`datagen.sim.cms`). Both share
@@ -29,9 +30,8 @@ from .gear_mesh import fault_problems as gear_fault_problems, mesh_stiffness
 from .excitation import (PROCESS_CLOCK, OnClock, OrnsteinUhlenbeck, RandomWalk, cage_wander_step,
                          excitation, loaded_speed)
 from .integrate import ForceModel, Inputs, State, initial_forces, modal_arrays, modal_system, new_state, run_block
-from .sensors import Decimator, PathFilter, acquire, antialias_filter, tacho_pulses
-from ..fe.frf import force_response
-from .cms import cms_model
+from .sensors import acquire, antialias_filter, tacho_pulses
+from .cms import CmsModel, cms_model
 from .lpm import rotor_lines
 from .recording import Recording
 from .scenario import (BEARING_FAULTS, FAULT_TYPES, FIDELITIES, GEAR_FAULTS, VIRTUAL_SENSORS, BearingFault, GearFault,
@@ -39,6 +39,7 @@ from .scenario import (BEARING_FAULTS, FAULT_TYPES, FIDELITIES, GEAR_FAULTS, VIR
 from .statics import OperatingPoint, operating_point
 from .timing import SpeedProfiles
 from ..units import parse_quantity
+from .virtual_sensor import ImpulseResponse, OutputGrid, Recovery, VirtualSensor
 
 _BLOCK = 16384
 _MAX_ACCEL = 1e8  # m/s^2; beyond this the integration has diverged
@@ -159,19 +160,14 @@ def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, set
     mirror = np.ones(n_g)
     mirror[0:2 * n_b:2] = [sense[b.shaft] for b in machine.bearings.values()]
     G = mirror[:, None] * model.G
-    sensors = sensor_rows(machine, model) if structure is None else structure.sensors
-    n_s = sensors.shape[0]  # and the cross-axis motion each sensor's path mixes in (none from a cms sensor)
-    sensors = np.vstack([sensors, cross_rows(machine, model) if structure is None else np.zeros_like(sensors)])
-    housing = structure is None and any(s.path.housing.n_modes for s in machine.sensors.values())
-    if housing:  # the support forces' second derivatives that drive the housing's modes
-        sensors = np.vstack([sensors, support_rows(machine, model)])
+    fir = antialias_filter(ovs, settings.passband, settings.antialias_attenuation_db, settings.stopband)
+    sensor = _virtual_sensor(machine, model, structure, G, mirror, settings, OutputGrid(fir, ovs, n_settle - 1, n_out),
+                             rng_path)
+    n_s = len(machine.sensors)
     exc = excitation(machine, model, sense, scenario.load.load_nm, t0, rng_excitation)
-    impulse = None if structure is None else structure.impulse
-    # Approach B also needs the bearings' relative velocities, for their contact damping force
-    system = modal_system(model.M, op.K0, op.C0, np.column_stack([G.T, exc.B]), G, G[2 * n_b:], sensors, h,
-                          G[:2 * n_b] if impulse is not None else None)
+    system = modal_system(model.M, op.K0, op.C0, np.column_stack([G.T, exc.B]), G, G[2 * n_b:], sensor.rows, h,
+                          sensor.velocities)
     md, P_ext, D_ext = modal_arrays(system, n_g, settings.refine_substeps)
-
 
     kin = SpeedProfiles(scenario.speed, scenario.load, duration_s)
     theta_0 = float(kin.angle(np.array([t0]))[0])
@@ -181,19 +177,10 @@ def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, set
 
     block_out = np.empty((_BLOCK, system.S.shape[0]))
     internal = np.empty((n_total, n_s)) if settings.record_forces else None
-    fir = antialias_filter(ovs, settings.passband, settings.antialias_attenuation_db, settings.stopband)
-    decimator = Decimator(fir, ovs, n_settle - 1, n_out, n_s) if impulse is None else None
-    paths = [PathFilter(sensor, fs, rng_path) for sensor in machine.sensors.values()] if impulse is None else []
+    # the nonlinear forces: all of them for the diagnostics, else a block's if the sensor reads them
     record = np.zeros((n_total if settings.record_forces else 0, n_g))
-    if impulse is not None:  # Approach B: the bearing forces on the casing hubs, decimated with some history
-        names = list(machine.bearings)
-        hub = np.array([2 * names.index(n.rpartition(".")[0].removesuffix(".pedestal")) + "xy".index(n[-1])
-                        for n in impulse.input_names])
-        contact_damping = np.repeat([b.damping for b in machine.bearings.values()], 2)[hub]
-        n_hist = int(settings.settle_s * fs_out)
-        forces_out = Decimator(fir, ovs, n_settle - 1 - n_hist * ovs, n_hist + n_out, len(hub))
-        if not settings.record_forces:
-            record = np.empty((_BLOCK, n_g))
+    if sensor.needs_forces and not settings.record_forces:
+        record = np.empty((_BLOCK, n_g))
     st = new_state(md)
     st.refine[1] = settings.refine_substeps
 
@@ -207,7 +194,7 @@ def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, set
         stop = min(start + _BLOCK, n_total)
         t = t0 + h * np.arange(start, stop + 1)
         inp, ext = inputs(t)
-        rec = record[start:stop] if settings.record_forces else record[:stop - start] if impulse is not None else record
+        rec = record[start:stop] if settings.record_forces else record[:stop - start]
         out = block_out[:stop - start]
         done = run_block(md, fm, inp, st, out, rec, False)
         out[:done] += ext[1:done + 1] @ D_ext.T  # the external forces' direct feedthrough
@@ -217,23 +204,15 @@ def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, set
                 f"integration diverged at t = {t0 + h * (start + done):.6f} s (acceleration {worst:.3g} m/s^2): "
                 f"the nonlinear contact forces are too stiff for the step h = {h:.3g} s; raise "
                 f"Settings.steps_per_period or check the bearing/mesh stiffness and clearance")
-        if impulse is None:
-            decimator.push(np.column_stack([path(out[:, i], out[:, n_s + i], *((out[:, 2 * n_s + i], out[:, 3 * n_s + i])
-                                                                              if housing else ()))
-                                            for i, path in enumerate(paths)]))
-        else:  # Hertzian and viscous contact forces on the hub, in the unmirrored frame
-            forces_out.push((rec[:done, hub] + contact_damping * out[:done, sensors.shape[0] + hub]) * mirror[hub])
+        sensor.push(out, rec)
         if internal is not None:
             internal[start:stop] = out[:, :n_s]
 
-    accel = {}
-    if impulse is not None:
-        response = force_response(impulse, structure.impulse_damping, forces_out.out, fs_out)[n_hist:]
-    for s, (name, sensor) in enumerate(machine.sensors.items()):
-        y = decimator.out[:, s] if impulse is None else response[:, impulse.output_names.index(name)]
-        accel[name] = acquire(y, sensor, fs_out, rng_noise)
+    accel, signals = {}, sensor.finish()
+    for s, (name, spec) in enumerate(machine.sensors.items()):
+        accel[name] = acquire(signals[name], spec, fs_out, rng_noise)
         if s == 0:
-            clean = acquire(y, dataclasses.replace(sensor, noise_floor=0.0, adc_bits=0), fs_out, rng_noise)
+            clean = acquire(signals[name], dataclasses.replace(spec, noise_floor=0.0, adc_bits=0), fs_out, rng_noise)
     ratio = model.line_ratio[machine.tacho_shaft]
     tacho = tacho_pulses(lambda tt: ratio * kin.angle(tt) / (2 * np.pi), np.arange(n_out) / fs_out, fs_out)
     diagnostics = {"mean_force": st.force_sum / n_total, "operating_point": op, "modal": system,
@@ -244,10 +223,27 @@ def _simulate(machine: Machine, scenario: Scenario, duration_s: float, seed, set
         diagnostics["t_internal"] = t0 + h * np.arange(1, n_total + 1)
         diagnostics["force_model"] = fm
         diagnostics["excitation"], diagnostics["kinematics"] = exc, kin
-        diagnostics["sensor_rows"] = sensors[:n_s]  # acceleration of each sensor = rows @ q''
+        diagnostics["sensor_rows"] = sensor.rows[:n_s]  # acceleration of each sensor = rows @ q''
     checks = {"fault_visibility": fault_visibility(st, fm, n_total), "signal_rms": float(np.sqrt(np.mean(clean**2)))}
     return Recording(fs_out, accel, tacho, labels(machine, scenario), _params(machine, scenario, op, tables, hertz,
                      settings, duration_s, ovs), _seed_value(seed), diagnostics, checks)
+
+
+def _virtual_sensor(machine: Machine, model, structure: CmsModel | None, G: np.ndarray, mirror: np.ndarray,
+                    settings: Settings, grid: OutputGrid, rng_path: np.random.Generator) -> VirtualSensor:
+    """The sensors' approach (:mod:`datagen.sim.virtual_sensor`), chosen once: for the lumped model
+    its nodes' rows, the cross-axis motion each path mixes in and, for housing modes, the support
+    forces' second derivatives; for ``cms`` the recovered rows (Approach A, no cross-axis motion) or
+    the impulse response (Approach B, ``settings.virtual_sensor``)."""
+    fs_out = machine.operating.fs_out
+    fs = fs_out * grid.factor
+    if structure is None:
+        housing = any(s.path.housing.n_modes for s in machine.sensors.values())
+        return Recovery(machine.sensors, sensor_rows(machine, model), cross_rows(machine, model),
+                        support_rows(machine, model) if housing else None, fs, grid, rng_path)
+    if settings.virtual_sensor == "impulse_response":
+        return ImpulseResponse(machine, structure, G, mirror, grid, int(settings.settle_s * fs_out), fs_out)
+    return Recovery(machine.sensors, structure.sensors, np.zeros_like(structure.sensors), None, fs, grid, rng_path)
 
 
 def fault_visibility(st: State, fm: ForceModel, n_steps: int) -> float:

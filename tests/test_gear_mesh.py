@@ -455,3 +455,30 @@ def test_the_mesh_and_the_machine_loader_apply_the_same_gear_limits(changes, pro
     overrides = {f"gears.pinion.{k}": v for k, v in changes.items()}
     with pytest.raises(MachineError, match=re.escape(problem.replace("gear.", "gears.pinion.", 1))):
         load_machine("unsw_spur_gearbox", overrides)
+
+
+@pytest.mark.parametrize("second_tooth, overlaps", [(3, True), (4, False), (0, True)])
+def test_overlapping_tooth_faults_are_refused_before_the_simulation(second_tooth, overlaps):
+    """Two faults on one tooth were refused only inside mesh_stiffness, at build time; check_scenario and
+    the mesh apply gear_mesh.overlap_problems now, with the same reason. A crack on teeth 1-3 and a spall
+    on tooth 3 or 4; a crack on teeth z-2 to 0 (it wraps) and a spall on tooth 0."""
+    from datagen.machines.load import load_machine
+    from datagen.sim.simulate import check_scenario, default_scenario
+
+    machine = load_machine("unsw_spur_gearbox")
+    scenario = default_scenario(machine, "gear_crack")
+    gear_name = scenario.faults[0].gear
+    z = machine.gears[gear_name].n_teeth
+    first = dataclasses.replace(scenario.faults[0], tooth=1 if second_tooth else z - 2, n_teeth=3)
+    second = GearFault("gear_spall", gear_name, tooth=second_tooth)
+    gear = machine.gears[gear_name]
+    reasons = []
+    for attempt in (lambda: check_scenario(machine, dataclasses.replace(scenario, faults=(first, second))),
+                    lambda: mesh_stiffness(gear, gear, (first, second), samples_per_mesh=8, rng=np.random.default_rng(0))):
+        try:
+            attempt()
+            reasons.append(None)
+        except ValueError as e:
+            reasons.append(str(e).split(".tooth: ", 1)[1])
+    assert reasons == ([f"tooth {second_tooth} already has a fault (faults[0])",
+                        f"tooth {second_tooth} already has a fault (driver_faults[0])"] if overlaps else [None, None])

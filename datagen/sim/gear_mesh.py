@@ -647,16 +647,32 @@ def _fault_state(fault: GearFault) -> _ToothState:
     return _ToothState(missing=True)
 
 
-def _tooth_states(gear: Gear, faults, name: str) -> dict[int, _ToothState]:
-    states: dict[int, _ToothState] = {}
-    for index, fault in enumerate(faults):
-        label = f"{name}[{index}]"
-        _refuse(fault_problems(fault, gear), label)
+def overlap_problems(faults, gear: Gear) -> list[str]:
+    """``"<label>.tooth: <reason>"`` for every tooth that two of ``faults`` (``(label, fault)`` pairs,
+    all on ``gear``) both claim: a tooth has one state.
+
+    >>> gear = Gear(32, 3e-3, math.radians(20), 0.02, Material(200e9, 0.3, 7850), "shaft", 0.0)
+    >>> overlap_problems([("a", GearFault("gear_crack", "g", tooth=30, n_teeth=3)),
+    ...                   ("b", GearFault("gear_spall", "g", tooth=0))], gear)
+    ['b.tooth: tooth 0 already has a fault (a)']
+    """
+    owner, out = {}, []
+    for label, fault in faults:
         for tooth in (fault.tooth + np.arange(fault.n_teeth)) % gear.n_teeth:
-            if int(tooth) in states:
-                raise ValueError(f"{label}.tooth: tooth {int(tooth)} already has a fault")
-            states[int(tooth)] = _fault_state(fault)
-    return states
+            if int(tooth) in owner:
+                out.append(f"{label}.tooth: tooth {int(tooth)} already has a fault ({owner[int(tooth)]})")
+            else:
+                owner[int(tooth)] = label
+    return out
+
+
+def _tooth_states(gear: Gear, faults, name: str) -> dict[int, _ToothState]:
+    labelled = [(f"{name}[{index}]", fault) for index, fault in enumerate(faults)]
+    for label, fault in labelled:
+        _refuse(fault_problems(fault, gear), label)
+    _refuse(overlap_problems(labelled, gear))
+    return {int(tooth) % gear.n_teeth: _fault_state(fault) for fault in faults
+            for tooth in fault.tooth + np.arange(fault.n_teeth)}
 
 
 def _tooth_terms(

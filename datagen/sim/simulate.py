@@ -26,7 +26,7 @@ from threadpoolctl import ThreadpoolController
 
 from ..machines.schema import Machine, machine_to_dict
 from . import bearing as brg
-from .gear_mesh import fault_problems as gear_fault_problems, mesh_stiffness
+from .gear_mesh import fault_problems as gear_fault_problems, mesh_stiffness, overlap_problems
 from .excitation import (PROCESS_CLOCK, OnClock, OrnsteinUhlenbeck, RandomWalk, cage_wander_step,
                          excitation, loaded_speed)
 from .integrate import ForceModel, Inputs, State, initial_forces, modal_arrays, modal_system, new_state, run_block
@@ -527,6 +527,9 @@ def check_scenario(machine: Machine, scenario: Scenario) -> None:
                             f"({', '.join(machine.gears) or 'it has none'})")
         else:
             problems += [f"{where}.{p}" for p in gear_fault_problems(f, machine.gears[f.gear])]
+    for name, gear in machine.gears.items():
+        problems += overlap_problems([(f"faults[{i}]", f) for i, f in enumerate(scenario.faults)
+                                      if isinstance(f, GearFault) and f.gear == name], gear)
     if problems:
         raise ValueError("; ".join(problems))
 

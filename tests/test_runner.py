@@ -27,7 +27,7 @@ from optional import require
 
 DATA = Path(__file__).parent / "data"
 TINY = DATA / "tiny_rig.yaml"  # bearing rig, 3 classes x 3 recordings of 0.1 s: 2 shards, 9 parts
-SLOW = DATA / "tiny_slow.yaml"  # gearbox, 16 one-second recordings: 2 shards, 16 parts of one row
+SLOW = DATA / "tiny_slow.yaml"  # gearbox, 16 half-second recordings: 2 shards, 16 parts of one row
 FAILING = DATA / "tiny_failing.yaml"  # bearing rig, 8 recordings, 5 of them too stiff to integrate
 DATAGEN = [str(Path(sys.executable).with_name("datagen"))]
 if not Path(DATAGEN[0]).exists():

@@ -1,4 +1,4 @@
-# Small gearbox manifest for the interruption tests of tests/test_runner.py: 16 one-second
+# Small gearbox manifest for the interruption tests of tests/test_runner.py: 16 half-second
 # recordings in 16 shards of one row (8 per split), each slow enough that a build can be killed
 # half way through.
 schema_version: 1
@@ -8,7 +8,7 @@ machine:
   preset: unsw_spur_gearbox
 fidelity: lpm
 signal:
-  duration_s: 1.0
+  duration_s: 0.5
   fs_out: 48000
   sensors: [casing_above_output_de]
 samples_per_class: 8

@@ -449,3 +449,16 @@ def test_a_ball_defect_latitude_in_degrees_within_the_hemisphere():
     assert faults and all(abs(f.latitude) <= np.radians(60) for f in faults) and len({f.latitude for f in faults}) > 1
     assert problems(lambda b: b["classes"].__setitem__(1, {**d["classes"][1], "latitude_deg": {"uniform": [0, 95]}})) == [
         "classes[1].latitude_deg: 95 deg must be within +-90 deg (at the high end of uniform [0, 95])"]
+
+
+def test_validate_refuses_two_faults_on_one_tooth():
+    """A class whose faults share a tooth passed validation and failed at build time."""
+    two = {"schema_version": 1, "name": "ovl", "seed": 0, "machine": {"preset": "unsw_spur_gearbox"},
+           "signal": {"duration_s": 0.1}, "samples_per_class": 1,
+           "classes": [{"name": "two", "faults": [
+               {"type": "gear_crack", "gear": "wheel", "tooth": 1, "n_teeth": 3, "severity": 0.3},
+               {"type": "gear_spall", "gear": "wheel", "tooth": 3, "severity": 0.3}]}]}
+    with pytest.raises(ManifestError, match=r"classes\[0\].*faults\[1\]\.tooth: tooth 3 already has a fault \(faults\[0\]\)"):
+        manifest_from_dict(two)
+    two["classes"][0]["faults"][1]["tooth"] = 4
+    assert manifest_from_dict(two).classes[0].name == "two"

@@ -7,7 +7,7 @@
 #   datagen build manifests/quickstart.yaml
 #
 # Units are in the field names (_hz, _nm, _mm, _um, _deg, _db); strings with a unit also work
-# ("600 rpm"). The schema is documented in datagen/dataset/manifest.py.
+# ("600 rpm"). Every field is documented in docs/manifest.md.
 schema_version: 1
 name: quickstart
 description: >-

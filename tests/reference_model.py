@@ -88,11 +88,13 @@ class Reference:
         t = d["t_internal"]
         self.t0 = t[0] - (t[1] - t[0])  # the integration starts one step before the first sample
         # what forces() looks up at every call, built once: the race surfaces' angle grid (the tables
-        # close the turn), each defect's depth-table grid and the balls of its row, and each mesh's
+        # close the turn), each defect's fields with its depth-table grid and the balls of its row, and each mesh's
         # tables over one period closed by their first point
         self._surface_grid = np.linspace(0.0, TWO_PI, fm.surf_outer.shape[1])
-        self._defect_grids = [(dd, np.linspace(0.0, fm.d_extent[dd], fm.d_table[dd].size),
-                               np.arange(fm.d_first[dd], fm.d_first[dd] + fm.d_count[dd])) for dd in range(len(fm.d_kind))]
+        self._defects = [(fm.d_kind[dd], fm.d_bearing[dd], fm.d_extent[dd], fm.d_table[dd],
+                          np.linspace(0.0, fm.d_extent[dd], fm.d_table[dd].size), fm.d_pos0[dd], fm.d_rate[dd],
+                          fm.d_width[dd], fm.d_first[dd] + fm.d_ball[dd],
+                          np.arange(fm.d_first[dd], fm.d_first[dd] + fm.d_count[dd])) for dd in range(len(fm.d_kind))]
         self._mesh_tables = []
         for m in range(self.n_m):
             period = fm.mesh_period[m]
@@ -117,21 +119,21 @@ class Reference:
         Q = fm.hertz[:, None] * intact**1.5  # the intact Hertz law
         if len(fm.d_kind):
             depth, width, race = np.zeros(ang.shape), np.zeros(ang.shape), np.zeros(ang.shape, dtype=int)
-            for dd, d_grid, js in self._defect_grids:
-                b, extent, table = fm.d_bearing[dd], fm.d_extent[dd], fm.d_table[dd]
-                pos = fm.d_pos0[dd] + fm.d_rate[dd] * th
-                if fm.d_kind[dd] == 2:  # ball spot: faces the outer race, half a spin later the inner
-                    j = fm.d_first[dd] + fm.d_ball[dd]
+            for kind, b, extent, table, d_grid, pos0, rate, d_width, j, js in self._defects:
+                pos = pos0 + rate * th
+                if kind == 2:  # ball spot: faces the outer race, half a spin later the inner
                     for half in (0, 1):
                         rel = (pos + half * np.pi) % TWO_PI
                         if rel < extent:
                             depth[b, j] += np.interp(rel, d_grid, table)
-                            width[b, j], race[b, j] = fm.d_width[dd], half
+                            width[b, j], race[b, j] = d_width, half
                 else:
                     rel = (ang[b, js] - pos) % TWO_PI
                     inside = rel < extent
-                    depth[b, js[inside]] += np.interp(rel[inside], d_grid, table)
-                    width[b, js[inside]], race[b, js[inside]] = fm.d_width[dd], fm.d_kind[dd]
+                    if inside.any():  # a ball over the defect
+                        hit = js[inside]
+                        depth[b, hit] += np.interp(rel[inside], d_grid, table)
+                        width[b, hit], race[b, hit] = d_width, kind
             # the share of each contact over a defect centred on it (a Hertz ellipse of half-width a
             # across) loses the defect's depth from its approach
             for b, j in zip(*np.nonzero(depth > 0)):

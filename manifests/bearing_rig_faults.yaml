@@ -40,11 +40,10 @@ classes:
   # a ball's spin is less held than the cage: its strikes jitter by spin_slip, cumulatively (measured ball
   # faults show no clear 2 BSF line); the pit lies anywhere relative to the spin axis (the default latitude)
   # and its debris roughens both races (race_damage_um, 0.5-3x the default 0.01 um per mm of pit: measured
-  # ball faults are a broadband rise); the pit's rim from sharp to worn (entry, exit over 5-50 % of its
-  # length: drawn so after the UESTC comparison in docs/realism.md, a priori for this rig)
-  - {name: ball_0.178, type: bearing_ball, bearing: de, size_mm: 0.178, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.001, 0.006]}, entry: {uniform: [0.05, 0.5]}, exit: {uniform: [0.05, 0.5]}}
-  - {name: ball_0.356, type: bearing_ball, bearing: de, size_mm: 0.356, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.002, 0.012]}, entry: {uniform: [0.05, 0.5]}, exit: {uniform: [0.05, 0.5]}}
-  - {name: ball_0.533, type: bearing_ball, bearing: de, size_mm: 0.533, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.003, 0.018]}, entry: {uniform: [0.05, 0.5]}, exit: {uniform: [0.05, 0.5]}}
+  # ball faults are a broadband rise)
+  - {name: ball_0.178, type: bearing_ball, bearing: de, size_mm: 0.178, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.001, 0.006]}}
+  - {name: ball_0.356, type: bearing_ball, bearing: de, size_mm: 0.356, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.002, 0.012]}}
+  - {name: ball_0.533, type: bearing_ball, bearing: de, size_mm: 0.533, depth_mm: 0.28, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.003, 0.018]}}
 
 operating_conditions:
   speed_hz: {uniform: ["1790 rpm", "1800 rpm"]}   # the no-load speed: the motor slows with load (1730 rpm at 3 hp)

@@ -7,7 +7,7 @@
 # motor's nominal rate), no load, one accelerometer, 20 kHz; race faults an EDM slot 0.55 mm wide x
 # 1 mm deep, the ball fault a pit 3 mm in diameter x 5 mm deep. Everything below is drawn a priori
 # around those statements; no range was fitted to the measured recordings, except the bearing clearance
-# the outer race's ovality and the ball pit's edges (set after the comparison, see their comments). The defect depth only
+# and the outer race's ovality (set after the comparison, see their comments). The defect depth only
 # matters down to what a ball (or the race, for the ball pit) can reach: the simulator caps it at the
 # ball drop, a few um for a 0.55 mm slot.
 #
@@ -41,11 +41,8 @@ classes:
   - {name: outer_race, count: 140, type: bearing_outer_race, bearing: test, size_mm: {uniform: [0.4, 0.8]}, depth_mm: {uniform: [0.5, 1.0]}, angle_deg: {uniform: [-120, 120]}}
   # pit 3 mm in diameter x 5 mm deep on one ball, anywhere on it relative to the spin axis (the default
   # latitude: drawn over the sphere, so it meets the races in a minority of recordings), its debris
-  # roughening both races (race_damage_um: a broadband rise, as the measured ball fault's). The pit's rim
-  # from sharp to worn: the race enters and leaves it over 5-50 % of its length (entry, exit; the default is
-  # a race spall's gradual entry and abrupt exit). Drawn after the comparison in docs/realism.md: with
-  # abrupt exits the simulated ball faults' kurtosis was 20 (measured 8)
-  - {name: ball, type: bearing_ball, bearing: test, size_mm: {uniform: [1.0, 3.0]}, depth_mm: {uniform: [1.0, 4.5]}, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.015, 0.1]}, entry: {uniform: [0.05, 0.5]}, exit: {uniform: [0.05, 0.5]}}   # 5 mm stated; the validator bounds it below the ball radius
+  # roughening both races (race_damage_um: a broadband rise, as the measured ball fault's)
+  - {name: ball, type: bearing_ball, bearing: test, size_mm: {uniform: [1.0, 3.0]}, depth_mm: {uniform: [1.0, 4.5]}, spin_slip: {uniform: [0.03, 0.3]}, race_damage_um: {log_uniform: [0.015, 0.1]}}   # 5 mm stated; the validator bounds it below the ball radius
 
 operating_conditions:
   speed_hz: {uniform: [13.0, 25.5]}     # 800-1400 rpm motor speed, the 1X 0-8 % above it

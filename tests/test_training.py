@@ -1,6 +1,7 @@
 """Training and evaluation: a short end-to-end run on a tiny built dataset reaches well above chance;
 evaluate reproduces train's test metrics; checkpoints reload; resume equals an uninterrupted run; a
 recording in two splits is refused; the indicator baselines; resampling and unknown labels in evaluate."""
+import dataclasses
 import json
 
 import numpy as np
@@ -12,6 +13,7 @@ from datagen.dataset import storage
 from datagen.dataset.runner import build
 from training import evaluate as ev
 from training import train as tr
+from training.augment import FIRST_PATH_PRIOR
 from training.data import FeatureDataset, WindowDataset, feature_columns
 from training.metrics import classification_metrics
 from training.models import WDCNN, ResNet1D, create_model, load_classifier
@@ -105,11 +107,13 @@ def test_checkpoints_from_before_the_input_options_still_work(trained, tiny, tmp
     run = tmp_path / "run"
     tr.train(run, data=str(tiny), model="wdcnn", epochs=1, batch_size=32, progress=False)
     last = torch.load(run / "last.pt", weights_only=True)
-    for key in ("input", "band", "nperseg", "target", "adapt", "adapt_weight", "task", "target_column", "augment"):
+    for key in ("input", "band", "nperseg", "target", "adapt", "adapt_weight", "task", "target_column", "augment",
+                "path_prior"):
         del last["config"][key]
     torch.save(last, run / "last.pt")
     resumed = tr.train(run, resume=True, epochs=2, progress=False)
     assert resumed["epochs_run"] == 2 and resumed["config"]["augment"] == []  # as runs were before the option
+    assert resumed["config"]["path_prior"] == dataclasses.asdict(FIRST_PATH_PRIOR)
 
 
 def test_resume_equals_uninterrupted(tiny, tmp_path):

@@ -2,6 +2,7 @@
 (a tone through it comes out scaled by the gain at its bin, the tilt is linear in log-frequency), the
 noise has the drawn SNR, the polarity only flips signs; batches are standardised again, the input is
 not modified, the draws are reproducible and differ between windows; train refuses it where it does not apply."""
+import dataclasses
 import math
 
 import numpy as np
@@ -108,3 +109,16 @@ def test_train_refuses_augment_where_it_does_not_apply(tmp_path):
 def test_the_default_augments_raw_windows_only(tmp_path, options, expected):
     cfg, _ = tr._config(tmp_path / "r", False, {"data": "unused", **options})
     assert cfg["augment"] == expected
+
+
+def test_a_run_stores_its_path_prior_and_augment_draws_from_it(tmp_path):
+    """The prior is part of the run (a resumed run draws as it was trained); a flat prior leaves a window
+    as it was, apart from the standardisation."""
+    cfg, _ = tr._config(tmp_path / "r", False, {"data": "unused"})
+    assert cfg["path_prior"] == dataclasses.asdict(au.PathPrior())
+    cfg, _ = tr._config(tmp_path / "r", False, {"data": "unused", "path_prior": {"bumps": 2, "shelf_corner": [0.02, 0.05]}})
+    assert au.PathPrior.from_dict(cfg["path_prior"]) == au.PathPrior(bumps=2, shelf_corner=(0.02, 0.05))
+    x = torch.randn(4, 1, 1024, generator=torch.Generator().manual_seed(2))
+    flat = au.PathPrior(bumps=0, tilt_db_per_oct=0.0, shelf_db=0.0)
+    assert torch.allclose(au.augment(x, ["path"], torch.Generator().manual_seed(0), prior=flat), au.standardise(x), atol=1e-6)
+    assert not torch.allclose(au.augment(x, ["path"], torch.Generator().manual_seed(0)), au.standardise(x), atol=1e-2)

@@ -276,8 +276,9 @@ def test_fault_size_regression(tmp_path):
     names = [f"c{k}" for k in SIZES]
     layout = {"train": list(SIZES) * 8, "validation": list(SIZES) * 2, "test": list(SIZES) * 3}
     out = write_synthetic(tmp_path / "ds", layout, 24e3, names, amplitude, features=sized)
+    # no random path: its gain of up to +-20 dB hides the amplitude this synthetic set codes the size in
     m = tr.train(tmp_path / "run", data=str(out), task="regression", target_column="fault_size_mm", normalize="none",
-                 epochs=25, batch_size=32, patience=100, lr=3e-3, progress=False)
+                 epochs=25, batch_size=32, patience=100, lr=3e-3, augment=["noise", "polarity"], progress=False)
     assert m["task"] == "regression" and m["target_column"] == "fault_size_mm"
     test_ids = [f"syn-{i:04d}" for i in range(50, 65)]
     unsized = [s for s, i in zip(test_ids, range(50, 65)) if i % 5 and i % 7 == 3]

@@ -33,17 +33,28 @@ class PathPrior:
     octaves), heights uniform in ``±height_db``; a tilt uniform in ``±tilt_db_per_oct`` about the
     centre of the band (in octaves); and a low shelf, a gain uniform in ``±shelf_db`` below a corner
     log-uniform in ``shelf_corner`` (fractions of Nyquist), reached over an octave (logistic in
-    log2-frequency). Default: a few resonances and anti-resonances of up to 12 dB, a slope of up to
-    3 dB per octave, about the spread of the accelerances of bearing housings, and a low band (below
-    1-10 % of Nyquist: 100-1000 Hz at 20 kHz) up to 20 dB louder or quieter than simulated."""
+    log2-frequency). Default: ten resonances and anti-resonances of up to 20 dB, a slope of up to
+    4 dB per octave, and a low band (below 1-10 % of Nyquist: 100-1000 Hz at 20 kHz) up to 30 dB
+    louder or quieter than simulated: wider than the spread of housing accelerances alone, because
+    measured rigs put a strike's power in bands the simulated paths rarely do (docs/realism.md: the
+    UESTC bench rings at 0.75, 1.3 and 5 kHz), and the wider prior transfers better (docs/training.md).
+    :data:`FIRST_PATH_PRIOR` is the narrower one runs used before the prior was stored with them."""
 
-    bumps: int = 6
+    bumps: int = 10
     lowest: float = 1e-3
     width_oct: tuple[float, float] = (0.1, 1.0)
-    height_db: float = 12.0
-    tilt_db_per_oct: float = 3.0
-    shelf_db: float = 20.0
+    height_db: float = 20.0
+    tilt_db_per_oct: float = 4.0
+    shelf_db: float = 30.0
     shelf_corner: tuple[float, float] = (0.01, 0.1)
+
+    @classmethod
+    def from_dict(cls, fields: dict) -> "PathPrior":
+        """The prior stored in a run's configuration (ranges may come back as lists)."""
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()})
+
+
+FIRST_PATH_PRIOR = PathPrior(bumps=6, height_db=12.0, tilt_db_per_oct=3.0, shelf_db=20.0)
 
 
 def _uniform(lo, hi, shape, g: torch.Generator) -> torch.Tensor:
@@ -125,9 +136,10 @@ def check_augments(names) -> tuple[str, ...]:
     return tuple(n for n in AUGMENTS if n in names)
 
 
-def augment(x: torch.Tensor, names, g: torch.Generator, per_window: bool = True) -> torch.Tensor:
+def augment(x: torch.Tensor, names, g: torch.Generator, per_window: bool = True,
+            prior: PathPrior = PathPrior()) -> torch.Tensor:
     """The augmentations ``names`` (of :data:`AUGMENTS`, applied in that order) of the batch ``x``,
-    standardised again per window when ``per_window``.
+    standardised again per window when ``per_window``; ``path`` draws from ``prior``.
 
     Examples
     --------
@@ -137,7 +149,7 @@ def augment(x: torch.Tensor, names, g: torch.Generator, per_window: bool = True)
     ((8, 1, 2048), 1.0)
     """
     names = check_augments(names)
-    steps = {"path": random_path, "noise": add_noise, "polarity": flip_polarity}
+    steps = {"path": lambda x, g: random_path(x, g, prior), "noise": add_noise, "polarity": flip_polarity}
     for name in names:
         x = steps[name](x, g)
     return standardise(x) if per_window and names else x

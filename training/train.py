@@ -34,6 +34,7 @@ Exit codes: 0 done, 2 bad input (arguments, dataset, leaking splits).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import sys
 import time
@@ -48,7 +49,7 @@ from datagen.dataset import storage
 
 from . import parser, regression
 from .adapt import ADAPT, ALIGN, DomainDiscriminator, adabn, alignment_loss
-from .augment import AUGMENTS, augment, check_augments
+from .augment import AUGMENTS, FIRST_PATH_PRIOR, PathPrior, augment, check_augments
 from .data import feature_columns
 from .evaluate import dataset_for, device_for, outputs, predict, score_task, summary, write_figure
 from .inputs import INPUTS, input_shape
@@ -62,7 +63,7 @@ DEFAULTS = {
     "fs": None, "features": None, "patience": 10, "seed": 0, "train_split": "train", "val_split": "validation",
     "test_split": "test", "device": "auto", "workers": 0, "checksums": True, "input": "raw", "band": None,
     "nperseg": 128, "target": None, "adapt": None, "adapt_weight": 1.0, "task": "classification",
-    "target_column": None, "augment": None,
+    "target_column": None, "augment": None, "path_prior": None,
 }
 TASKS = ("classification", "regression")
 RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers", "checksums")
@@ -119,6 +120,7 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         if cfg["augment"] is None:  # by default every augmentation where it applies
             cfg["augment"] = AUGMENTS if _augmentable(cfg) else ()
         cfg["augment"] = list(check_augments(cfg["augment"]))
+        cfg["path_prior"] = dataclasses.asdict(PathPrior.from_dict(cfg["path_prior"] or {}))  # stored: resumed as trained
         _check_options(cfg)
         cfg["hop"] = cfg["hop"] or max(1, cfg["window"] // 2)
         cfg["columns"] = list(cfg["columns"])
@@ -127,7 +129,8 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
     if not last.exists():
         raise FileNotFoundError(f"{last}: no run to resume")
     state = load_checkpoint(last, "cpu", RESUME_STATE)
-    cfg = DEFAULTS | {"augment": []} | state["config"]  # a run from before an option existed ran with its default
+    # a run from before an option existed ran with its default
+    cfg = DEFAULTS | {"augment": [], "path_prior": dataclasses.asdict(FIRST_PATH_PRIOR)} | state["config"]
     changed = [k for k, v in options.items() if k not in RESUME_MAY_CHANGE and v != cfg[k]]
     if changed:
         raise ValueError(f"--resume: {', '.join(changed)} differ from the run in {out} (only "
@@ -259,6 +262,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     val_idx = val_truth.index if regressor else slice(None)  # the windows the validation loss reads
     val_y = torch.from_numpy(val_truth.y) if regressor else torch.as_tensor(val_items.labels)
     stopped = False
+    prior = PathPrior.from_dict(cfg["path_prior"])
     for epoch in range(len(history) + 1, cfg["epochs"] + 1):
         if best_epoch is not None and history[-1]["epoch"] - best_epoch >= cfg["patience"]:
             stopped = True
@@ -274,7 +278,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
         bar = tqdm(loader, desc=f"epoch {epoch}/{cfg['epochs']}", disable=not progress, leave=False)
         for step, (x, y) in enumerate(bar):
             if cfg["augment"]:
-                x = augment(x, cfg["augment"], nuisance, per_window=cfg["normalize"] == "per_window")
+                x = augment(x, cfg["augment"], nuisance, per_window=cfg["normalize"] == "per_window", prior=prior)
             x, y = x.to(dev), y.to(dev)
             opt.zero_grad()
             if targets is None:

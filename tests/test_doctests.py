@@ -1,5 +1,5 @@
 """The examples in the docstrings run, as scipy.signal's and scikit-fem's do; every public function
-and class of datagen.diagnostics, and datagen.simulate and datagen.default_scenario, has one."""
+and class of datagen.diagnostics and of its modules' ``__all__``, and datagen.simulate and datagen.default_scenario, has one."""
 import doctest
 import importlib
 import inspect
@@ -20,8 +20,10 @@ def test_examples_run(name):
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed (pytest --doctest-modules shows them)"
 
 
-PUBLIC = [getattr(datagen.diagnostics, n) for n in datagen.diagnostics.__all__
-          if inspect.isfunction(getattr(datagen.diagnostics, n)) or n in ("NA4", "NB4", "RunKurtosis")]
+DIAGNOSTICS = [datagen.diagnostics] + [importlib.import_module(m.name) for m in
+                                        pkgutil.iter_modules(datagen.diagnostics.__path__, "datagen.diagnostics.")]
+PUBLIC = list({id(o): o for mod in DIAGNOSTICS for n in getattr(mod, "__all__", ())
+               if inspect.isfunction(o := getattr(mod, n)) or n in ("NA4", "NB4", "RunKurtosis")}.values())
 
 
 @pytest.mark.parametrize("obj", [*PUBLIC, simulate.simulate, simulate.default_scenario], ids=lambda o: o.__name__)

@@ -12,6 +12,7 @@ UNITS_BY_DIMENSION: dict[str, dict[str, float]] = {
     "mass": {"kg": 1.0, "g": 1e-3},
     "force": {"N": 1.0, "kN": 1e3},
     "force density": {"N/sqrt(Hz)": 1.0},
+    "impulse": {"N*s": 1.0, "N*ms": 1e-3},
     "mass times length": {"kg*m": 1.0, "g*mm": 1e-6},
     "stiffness": {"N/m": 1.0, "N/mm": 1e3, "N/um": 1e6},
     "Hertz constant": {"N/m^1.5": 1.0},

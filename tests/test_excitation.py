@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from datagen.machines.load import load_machine
-from datagen.sim.excitation import (OrnsteinUhlenbeck, RandomWalk, cage_wander_step, lever,
+from datagen.sim.excitation import (Impacts, OrnsteinUhlenbeck, RandomWalk, cage_wander_step, lever,
                                     loaded_speed)
 from datagen.sim.scenario import LoadProfile, SpeedProfile
 from datagen.sim.simulate import default_scenario, sensor_rows, simulate
@@ -342,3 +342,40 @@ def test_frame_background_gives_the_linearised_models_random_response():
     flat = dataclasses.replace(m, casing=dataclasses.replace(m.casing, modes=()))
     with pytest.raises(ValueError, match="background.frame_force_density: the model has no casing modes"):
         simulate(flat, default_scenario(flat), 0.1)
+
+
+def test_impacts_are_poisson_and_carry_their_impulses():
+    """Over 10 s at 200 impacts a second per pedestal (blocks of any length, pulses running past a
+    block's end): the force integrates to the impulses, whose sum of magnitudes is the Poisson count times
+    the log-normal mean, N impulse e^(1/2), within 15 % (4 standard deviations)."""
+    fs, rate, impulse = 100e3, 200.0, 1e-4
+    process = Impacts(rate, impulse, fs, 2, np.random.default_rng(5))
+    sizes = [1, 7, 333] + [50001] * 20
+    x = np.vstack([process.block(n)[1:] for n in sizes])
+    T = len(x) / fs
+    for p in range(2):
+        total = np.hypot(x[:, 2 * p], x[:, 2 * p + 1]).sum() / fs
+        assert total == pytest.approx(rate * T * impulse * np.exp(0.5), rel=0.15)
+
+
+def test_debris_impacts_make_a_healthy_machine_impulsive_at_random_times():
+    """Impacts at random times raise a healthy recording's kurtosis (measured healthy bearings: 3.1-6.1)
+    without a line at any bearing frequency in the squared envelope, unlike a defect's strikes; none
+    drawn (rate 0) leaves the recording as it was."""
+    from scipy.stats import kurtosis
+
+    from datagen.diagnostics.realism import fault_lines, machine_geometry, recording_statistics
+
+    def healthy(rate, impulse):
+        m = load_machine("uestc_rig", {"background.impact_rate": rate, "background.impact_impulse": impulse})
+        return m, simulate(m, default_scenario(m), 1.0, seed=2)
+
+    _, quiet = healthy(0.0, 0.0)
+    m, knocked = healthy(20.0, 1e-4)
+    _, none = healthy(0.0, 1e-4)
+    assert np.array_equal(none.primary, quiet.primary)
+    assert kurtosis(quiet.primary) + 3 < 3.3 and kurtosis(knocked.primary) + 3 > 6
+    g = machine_geometry(m)
+    speed = knocked.labels["speed_hz"]
+    stats = recording_statistics(knocked.primary, knocked.fs, fault_lines(g, speed), speed * g.shaft_ratio)
+    assert max(stats["prominence_bpfo"], stats["prominence_bpfi"], stats["prominence_two_bsf"]) < 3

@@ -140,6 +140,8 @@ motor:
 
 background:
   force_density: {value: 0.001, unit: N/sqrt(Hz), source: "[A] fan, flow and foundation excitation, calibrated against healthy recordings"}
+  impact_rate: {value: 0, unit: Hz, source: "[A] none (docs/realism.md: 1-30 per second tried on the UESTC bench)"}
+  impact_impulse: {value: 0, unit: N*s, source: "[A] none (docs/realism.md: 1e-5-4e-5 N*s tried; 3e-5 at 20 per second gives a healthy kurtosis of 3.3, measured 3.1-6.1)"}
 
 operating:
   speed_hz: {value: 1797, unit: rpm, source: "CWRU Bearing Data Center, 0 hp (29.95 Hz); the no-load speed (the motor slows with load)"}

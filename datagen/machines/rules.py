@@ -115,7 +115,9 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "position": ("length", NON_NEGATIVE),
     },
     Background: {"force_density": ("force density", NON_NEGATIVE),
-                 "frame_force_density": ("force density", NON_NEGATIVE)},
+                 "frame_force_density": ("force density", NON_NEGATIVE),
+                 "impact_rate": ("frequency", NON_NEGATIVE),
+                 "impact_impulse": ("impulse", NON_NEGATIVE)},
     Gear: {
         "n_teeth": ("dimensionless", _at_least(6)),
         "module": ("length", POSITIVE),

@@ -247,10 +247,15 @@ class Background:
     each bearing pedestal, x and y, so that their spectrum carries the structure's resonances, and of
     ``frame_force_density`` on each casing (frame) mode: the motor, coupling and floor shaking the frame
     the housings stand on, which reaches the sensor through the pedestals below their resonance (its
-    share of the spectrum falls above them, where the pedestal force's rises)."""
+    share of the spectrum falls above them, where the pedestal force's rises); and random impacts on
+    each bearing pedestal, ``impact_rate`` a second, of log-normal impulses about ``impact_impulse``:
+    debris and contamination over-rolled in a healthy bearing, which make a measured healthy signal
+    mildly impulsive (kurtosis 3-6) at random times, unlike a defect's periodic strikes."""
 
     force_density: float = 0.0  # N/sqrt(Hz)
     frame_force_density: float = 0.0  # N/sqrt(Hz)
+    impact_rate: float = 0.0  # 1/s per bearing, Poisson
+    impact_impulse: float = 0.0  # N*s, median impulse of one impact (ln-std 1, random direction in the x-y plane)
 
 
 @dataclass(frozen=True)

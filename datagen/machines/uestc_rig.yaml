@@ -145,6 +145,8 @@ motor:
 
 background:
   force_density: {value: 0.001, unit: N/sqrt(Hz), source: "[A] as bearing_rig: fan, flow and foundation excitation"}
+  impact_rate: {value: 0, unit: Hz, source: "[A] none (docs/realism.md: 1-30 per second tried on the UESTC bench)"}
+  impact_impulse: {value: 0, unit: N*s, source: "[A] none (docs/realism.md: 1e-5-4e-5 N*s tried; 3e-5 at 20 per second gives a healthy kurtosis of 3.3, measured 3.1-6.1)"}
 
 operating:
   speed_hz: {value: 1000, unit: rpm, source: "UESTC README: 800, 1000, 1200, 1400 rpm motor speed (the 1X is up to 8 % off)"}

@@ -171,6 +171,8 @@ tacho_shaft: output
 
 background:
   force_density: {value: 0.01, unit: N/sqrt(Hz), source: "[A] pump, fan and flow excitation of the hydraulic rig; masks the bearings' varying compliance in healthy recordings (envelope lines below 3)"}
+  impact_rate: {value: 0, unit: Hz, source: "[A] none (docs/realism.md: 1-30 per second tried on the UESTC bench)"}
+  impact_impulse: {value: 0, unit: N*s, source: "[A] none (docs/realism.md: 1e-5-4e-5 N*s tried; 3e-5 at 20 per second gives a healthy kurtosis of 3.3, measured 3.1-6.1)"}
 
 # Fidelity cms: finite-element casing and shafts, Craig-Bampton reduced (IMAC XXIX 2011; notes 4).
 cms:

@@ -7,7 +7,8 @@ random processes of the bearing kinematics; each evaluated per block of steps wi
 * An induction motor: the magnetic pull at twice line frequency, the rotor-bar passing force at
   ``rotor_bars`` times the shaft speed (both vertical), a torque ripple at twice line frequency in
   proportion to the load, and the speed falling with load torque (slip).
-* Structural background: white forces on every bearing pedestal and on every casing (frame) mode.
+* Structural background: white forces on every bearing pedestal and on every casing (frame) mode, and
+  random impacts on the pedestals (debris over-rolled), Poisson in time.
 * The cage phase walks at random (cumulative slip: ball-pass intervals jitter by ``slip``), and a
   ball defect meets a race only while the wandering spin axis brings it into the contact.
 
@@ -101,6 +102,50 @@ class WhiteForce:
         return out
 
 
+class Impacts:
+    """Random impacts on ``n_points`` pedestals, x and y channels each: Poisson in time at ``rate`` per
+    second on a clock of ``fs``, each a triangular force pulse of half-width ``half`` samples whose
+    integral is a log-normal impulse of median ``impulse`` (N s, ln-std 1) in a random direction of the
+    pedestal's plane; a pulse that runs past a block ends in the next. Consecutive blocks share their
+    end points."""
+
+    def __init__(self, rate: float, impulse: float, fs: float, n_points: int, rng: np.random.Generator,
+                 half: int = 3):
+        self.rate, self.impulse, self.fs, self.n, self.rng = rate, impulse, fs, n_points, rng
+        self.shape = (1.0 - np.abs(np.arange(-half, half + 1)) / half) * fs / half  # N per N s: sums to fs
+        self.pending = np.zeros((2 * half + 1, 2 * n_points))
+        self.last = np.zeros(2 * n_points)
+
+    def block(self, n: int) -> np.ndarray:
+        width = len(self.shape)
+        new = np.zeros((n - 1 + width, 2 * self.n))
+        new[:width] += self.pending
+        for p in range(self.n):
+            count = self.rng.poisson(self.rate * (n - 1) / self.fs)
+            start = self.rng.integers(0, n - 1, count) if n > 1 else np.zeros(0, np.int64)
+            impulse = self.impulse * np.exp(self.rng.standard_normal(count))
+            angle = self.rng.uniform(0.0, 2.0 * np.pi, count)
+            rows = (start[:, None] + np.arange(width)).ravel()
+            for c, direction in ((2 * p, np.cos(angle)), (2 * p + 1, np.sin(angle))):
+                np.add.at(new[:, c], rows, ((impulse * direction)[:, None] * self.shape).ravel())
+        out = np.empty((n, 2 * self.n))
+        out[0] = self.last
+        out[1:] = new[:n - 1]
+        self.pending = new[n - 1:]
+        self.last = out[-1]
+        return out
+
+
+class Stacked:
+    """Random processes side by side: ``block(n)`` of each, column after column."""
+
+    def __init__(self, processes):
+        self.processes = processes
+
+    def block(self, n: int) -> np.ndarray:
+        return np.hstack([p.block(n) for p in self.processes])
+
+
 def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float, t0: float,
                rng: np.random.Generator) -> Excitation:
     """The external forces of ``machine`` (``model`` its assembled model, ``sense`` the sense of rotation
@@ -161,14 +206,20 @@ def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float,
         if not frame:
             raise ValueError("background.frame_force_density: the model has no casing modes (casing.modes) to drive")
         points += [(dof, bg.frame_force_density) for dof in frame]
+    processes = []
     if points:
-        density = np.array([p[1] for p in points])
-        for dof, _ in points:
+        processes.append(WhiteForce(np.array([p[1] for p in points]), BACKGROUND_CLOCK, len(points), rng))
+    impacts = [f"{b}.pedestal.{d}" for b in machine.bearings for d in "xy"] if bg.impact_rate * bg.impact_impulse > 0 else []
+    if impacts:  # drawn only then, after the white forces, so that machines without keep their streams
+        processes.append(Impacts(bg.impact_rate, bg.impact_impulse, BACKGROUND_CLOCK, len(machine.bearings), rng))
+    for prefix, dofs in (("background", [p[0] for p in points]), ("impacts", impacts)):
+        for dof in dofs:
             v = np.zeros(len(model.dofs))
             v[model.index(dof)] = 1.0
             cols.append(v)
-            names.append(f"background.{dof}")
-        background = OnClock(WhiteForce(density, BACKGROUND_CLOCK, len(points), rng), BACKGROUND_CLOCK, t0)
+            names.append(f"{prefix}.{dof}")
+    if processes:
+        background = OnClock(processes[0] if len(processes) == 1 else Stacked(processes), BACKGROUND_CLOCK, t0)
     B = np.column_stack(cols) if cols else np.zeros((len(model.dofs), 0))
     return Excitation(B, names, terms, background, n_det)
 

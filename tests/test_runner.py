@@ -28,6 +28,7 @@ from optional import require
 DATA = Path(__file__).parent / "data"
 TINY = DATA / "tiny_rig.yaml"  # bearing rig, 3 classes x 3 recordings of 0.1 s: 2 shards, 9 parts
 SLOW = DATA / "tiny_slow.yaml"  # gearbox, 16 half-second recordings: 2 shards, 16 parts of one row
+HELD = Path(__file__).with_name("held_build.py")  # datagen with the build's parts held after the first two
 FAILING = DATA / "tiny_failing.yaml"  # bearing rig, 8 recordings, 5 of them too stiff to integrate
 DATAGEN = [str(Path(sys.executable).with_name("datagen"))]
 if not Path(DATAGEN[0]).exists():
@@ -130,22 +131,31 @@ def slow_reference(tmp_path_factory) -> Path:
 
 
 def start_and_interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
-    """Start ``datagen build`` as its own process group, send ``sig`` to the group (the terminal's Ctrl-C
-    or a kill of every process of the build) once some parts are written; returns the finished process."""
-    cmd = [*DATAGEN, "build", str(SLOW), "--out", str(out), "--jobs", "2", "--quiet"]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    """Start ``datagen build`` as its own process group with every part after the first two held
+    (tests/held_build.py), send ``sig`` to the group (the terminal's Ctrl-C or a kill of every process of
+    the build) once those two are written, then release the held parts; returns the finished process.
+    The build cannot end, nor write another part, before the signal, whatever the load."""
+    release = out.parent / f"{out.name}.release" / "go"
+    release.parent.mkdir(parents=True)
+    env = {**os.environ, "DATAGEN_TEST_RELEASE": str(release),
+           "PYTHONPATH": os.pathsep.join([str(HELD.parent), os.environ.get("PYTHONPATH", "")])}
+    cmd = [sys.executable, str(HELD), "build", str(SLOW), "--out", str(out), "--jobs", "2", "--quiet"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env)
     try:
         wait_for_parts(proc, out, 2)
         assert proc.poll() is None, f"the build ended before it could be interrupted: {proc.communicate()}"
+        assert len(done_parts(out)) == 2  # the others are held
+        os.killpg(proc.pid, sig)
+        release.touch()
         # a Ctrl-C that reaches the main process inside joblib's result retrieval can be lost under
         # heavy load (joblib/loky#477, joblib#181): press it again, as a user would
         for _ in range(40):
-            os.killpg(proc.pid, sig)
             try:
                 stdout, stderr = proc.communicate(timeout=0.5)
                 break
             except subprocess.TimeoutExpired:
-                continue
+                os.killpg(proc.pid, sig)
         else:
             stdout, stderr = proc.communicate(timeout=60)
     finally:
@@ -474,37 +484,51 @@ def test_several_shards_a_split_are_the_same_bytes_whatever_the_job_count(tmp_pa
 
 def test_at_most_two_tasks_per_job_in_flight(tmp_path, monkeypatch):
     """36 quick parts (under joblib's 0.2 s, when its automatic batching would hand many to each
-    worker at once) on two loky workers: tasks taken from the runner's task generator and not yet
-    finished never exceed 2 * jobs dispatched plus the jobs - 1 that joblib takes ahead of dispatching,
-    whatever the size of the dataset. A task's end is the time its summary (.build/<part>.json, written
-    last) was written; the take times are recorded in this process, where joblib draws the tasks."""
+    worker at once) on two loky workers, every part held until released (tests/held_build.py): while
+    none can finish, the tasks taken from the runner's task generator never exceed 2 * jobs dispatched
+    plus the jobs - 1 that joblib takes ahead of dispatching, whatever the size of the dataset; released,
+    the build completes."""
+    import threading
+
+    import held_build
+
     jobs = 2
     manifest = tmp_path / "many.yaml"
     manifest.write_text(TINY.read_text().replace("samples_per_class: 3", "samples_per_class: 12"))
     monkeypatch.setattr(runner, "MIN_PARTS_PER_SPLIT", 100)  # 36 parts of one recording
-    taken, ended = [], []
-    real_delayed, real_join = joblib.delayed, runner.join_parts
+    release = tmp_path / "held" / "go"
+    release.parent.mkdir()
+    monkeypatch.setenv("DATAGEN_TEST_RELEASE", str(release))
+    monkeypatch.setenv("DATAGEN_TEST_FREE_PARTS", "0")
+    monkeypatch.setattr(runner, "run_part", held_build.held_run_part)
+    taken, real_delayed = [], joblib.delayed
 
     def counting_delayed(function):
         make = real_delayed(function)
 
         def task(*args, **kwargs):
-            taken.append(time.time_ns())
+            taken.append(1)
             return make(*args, **kwargs)
 
         return task
 
-    def join(shard, out, schema):  # before the parts are joined into their shard and deleted
-        ended.extend(Path(out, ".build", f"{p.name}.json").stat().st_mtime_ns for p in shard.parts)
-        return real_join(shard, out, schema)
-
     monkeypatch.setattr(runner.joblib, "delayed", counting_delayed)
-    monkeypatch.setattr(runner, "join_parts", join)
-    summary = runner.build(str(manifest), str(tmp_path / "ds"), jobs=jobs, progress=False)
-    assert summary.written == 36 and len(taken) == len(ended) == 36
-    ended.sort()
-    in_flight = [i + 1 - int(np.searchsorted(ended, t, side="right")) for i, t in enumerate(taken)]
-    assert jobs <= max(in_flight) <= 2 * jobs + jobs - 1, in_flight
+    result = {}
+    build_thread = threading.Thread(target=lambda: result.update(
+        summary=runner.build(str(manifest), str(tmp_path / "ds"), jobs=jobs, progress=False)))
+    build_thread.start()
+    try:
+        held = lambda: len(list(release.parent.glob("ticket-*")))  # noqa: E731, parts a worker has started
+        while held() < jobs and build_thread.is_alive():
+            time.sleep(0.01)
+        time.sleep(1.0)  # while nothing can finish, joblib has taken all it will take
+        in_flight = len(taken)
+    finally:
+        release.touch()
+        build_thread.join(timeout=240)
+    print("tasks taken while every part is held:", in_flight)
+    assert jobs <= in_flight <= 2 * jobs + jobs - 1, in_flight
+    assert result["summary"].written == 36 and len(taken) == 36
 
 
 # ------------------------------------------------------------------------------- absolute background, checks

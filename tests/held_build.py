@@ -28,9 +28,13 @@ def _ticket(folder: Path) -> int:
             k += 1
 
 
-def held_run_part(part, *args, **kwargs):
-    release = Path(os.environ["DATAGEN_TEST_RELEASE"])
-    if _ticket(release.parent) >= int(os.environ.get("DATAGEN_TEST_FREE_PARTS", "2")):
+def held_run_part(part, *args, release=None, free=None, **kwargs):
+    """``runner.run_part``, held unless ``free`` parts (default ``DATAGEN_TEST_FREE_PARTS`` or 2) started
+    before it, until ``release`` (default ``DATAGEN_TEST_RELEASE``) exists. In-process builds pass both
+    (``functools.partial``): joblib may reuse workers started before the test set its environment."""
+    release = Path(release or os.environ["DATAGEN_TEST_RELEASE"])
+    free = int(os.environ.get("DATAGEN_TEST_FREE_PARTS", "2")) if free is None else free
+    if _ticket(release.parent) >= free:
         while not release.exists():
             time.sleep(0.01)
     return _run_part(part, *args, **kwargs)

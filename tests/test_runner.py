@@ -488,6 +488,7 @@ def test_at_most_two_tasks_per_job_in_flight(tmp_path, monkeypatch):
     none can finish, the tasks taken from the runner's task generator never exceed 2 * jobs dispatched
     plus the jobs - 1 that joblib takes ahead of dispatching, whatever the size of the dataset; released,
     the build completes."""
+    import functools
     import threading
 
     import held_build
@@ -498,9 +499,7 @@ def test_at_most_two_tasks_per_job_in_flight(tmp_path, monkeypatch):
     monkeypatch.setattr(runner, "MIN_PARTS_PER_SPLIT", 100)  # 36 parts of one recording
     release = tmp_path / "held" / "go"
     release.parent.mkdir()
-    monkeypatch.setenv("DATAGEN_TEST_RELEASE", str(release))
-    monkeypatch.setenv("DATAGEN_TEST_FREE_PARTS", "0")
-    monkeypatch.setattr(runner, "run_part", held_build.held_run_part)
+    monkeypatch.setattr(runner, "run_part", functools.partial(held_build.held_run_part, release=str(release), free=0))
     taken, real_delayed = [], joblib.delayed
 
     def counting_delayed(function):

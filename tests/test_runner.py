@@ -130,18 +130,24 @@ def slow_reference(tmp_path_factory) -> Path:
     return out
 
 
+def held(out: Path) -> tuple[Path, dict]:
+    """The release file of a held build into ``out`` (tests/held_build.py) and the environment that
+    holds it: the file's name, and the folder of held_build on the path, for the workers."""
+    release = out.parent / f"{out.name}.release" / "go"
+    release.parent.mkdir(parents=True)
+    return release, {"DATAGEN_TEST_RELEASE": str(release),
+                     "PYTHONPATH": os.pathsep.join([str(HELD.parent), os.environ.get("PYTHONPATH", "")])}
+
+
 def start_and_interrupt(out: Path, sig: int) -> subprocess.CompletedProcess:
     """Start ``datagen build`` as its own process group with every part after the first two held
     (tests/held_build.py), send ``sig`` to the group (the terminal's Ctrl-C or a kill of every process of
     the build) once those two are written, then release the held parts; returns the finished process.
     The build cannot end, nor write another part, before the signal, whatever the load."""
-    release = out.parent / f"{out.name}.release" / "go"
-    release.parent.mkdir(parents=True)
-    env = {**os.environ, "DATAGEN_TEST_RELEASE": str(release),
-           "PYTHONPATH": os.pathsep.join([str(HELD.parent), os.environ.get("PYTHONPATH", "")])}
+    release, env = held(out)
     cmd = [sys.executable, str(HELD), "build", str(SLOW), "--out", str(out), "--jobs", "2", "--quiet"]
     proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=env)
+                            env={**os.environ, **env})
     try:
         wait_for_parts(proc, out, 2)
         assert proc.poll() is None, f"the build ended before it could be interrupted: {proc.communicate()}"
@@ -184,32 +190,51 @@ def done_parts(out: Path) -> list[str]:
 
 
 def test_a_dask_worker_killed_mid_build_and_the_build_still_completes_byte_identical(tmp_path, slow_reference):
-    """A LocalCluster of two worker processes; once the build has written parts, one worker is killed with
-    SIGKILL: the scheduler gives its task to a worker again and the dataset equals the undisturbed one."""
+    """A LocalCluster of two worker processes and a held build (tests/held_build.py): once two parts are
+    written and each worker holds its next one, one worker is killed with SIGKILL, the nanny starts
+    another, the parts are released: the scheduler gives the lost task to a worker again and the dataset
+    equals the undisturbed one."""
     distributed = require("dask.distributed")
     out = tmp_path / "dask-killed"
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster.scheduler_address) as client:
-        pids = client.run(os.getpid)
-        cmd = [*DATAGEN, "build", str(SLOW), "--out", str(out), "--jobs", "2", "--quiet", "--backend", "dask",
-               "--scheduler", cluster.scheduler_address]
-        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        try:
-            wait_for_parts(proc, out, 2)
-            assert proc.poll() is None, f"the build ended before a worker could be killed: {proc.communicate()}"
-            assert len(done_parts(out)) < 16
-            killed = next(iter(pids.values()))
-            os.kill(killed, signal.SIGKILL)
-            stdout, stderr = proc.communicate(timeout=240)
-            assert killed not in client.run(os.getpid).values()  # the nanny started another worker in its place
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
+    release, env = held(out)
+    os.environ.update(env)  # for the workers, started now
+    try:
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                      dashboard_address=None) as cluster, distributed.Client(cluster.scheduler_address) as client:
+            pids = client.run(os.getpid)
+            cmd = [sys.executable, str(HELD), "build", str(SLOW), "--out", str(out), "--jobs", "2", "--quiet",
+                   "--backend", "dask", "--scheduler", cluster.scheduler_address]
+            proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            try:
+                wait_for_parts(proc, out, 2)
+                assert proc.poll() is None, f"the build ended before a worker could be killed: {proc.communicate()}"
+                assert len(done_parts(out)) == 2  # each worker holds its next part
+                killed = next(iter(pids.values()))
+                os.kill(killed, signal.SIGKILL)
+                while not restarted(client, killed):
+                    time.sleep(0.05)  # the nanny starts another worker in its place
+                release.touch()
+                stdout, stderr = proc.communicate(timeout=240)
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.wait()
+    finally:
+        for key in env:
+            os.environ.pop(key)
     assert proc.returncode == 0, stderr
     assert "16 recordings" in stdout and "0 failed" in stdout
     assert_no_leftovers(out)
     assert_same_files(out, slow_reference)
+
+
+def restarted(client, killed: int) -> bool:
+    """Whether the cluster has two workers again, none of them the process ``killed``."""
+    try:
+        pids = list(client.run(os.getpid).values())
+    except OSError:  # the scheduler still broadcasts to the dead worker (CommClosedError)
+        return False
+    return len(pids) == 2 and killed not in pids
 
 
 def assert_no_leftovers(out: Path) -> None:

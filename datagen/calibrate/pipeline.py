@@ -20,6 +20,8 @@ import numpy as np
 from ..dataset.storage import open_dataset
 from ..diagnostics.realism import class_keys
 from ..machines.load import MachineError, load_machine
+from ..machines.rules import SPEC
+from ..machines.schema import Background
 from ..progress import progress as bar_of
 from ..sim.scenario import LoadProfile, Scenario, SpeedProfile
 from ..sim.simulate import Settings, simulate
@@ -121,11 +123,12 @@ def read_measured(path, unlabelled: bool = False, speed_hz: float | None = None)
 def broadband_excitations(machine) -> dict[str, float]:
     r"""The machine's random excitations, by path, that are not zero: every background amplitude
     (:class:`~datagen.machines.schema.Background`: force densities on pedestals and frame, the impacts'
-    impulse; not their rate) and each bearing's race waviness, roughness and ball size spread. The
-    structure's broadband response grows with their squares together, so the fitted scale :math:`s` of
-    its PSD multiplies each by :math:`\sqrt{s}` (as long as the contacts respond about linearly to them)."""
+    impulse; not a rate, a field of dimension frequency in the rules) and each bearing's race waviness,
+    roughness and ball size spread. The structure's broadband response grows with their squares
+    together, so the fitted scale :math:`s` of its PSD multiplies each by :math:`\sqrt{s}` (as long as
+    the contacts respond about linearly to them)."""
     out = {f"background.{f.name}": getattr(machine.background, f.name)
-           for f in dataclasses.fields(machine.background) if f.name != "impact_rate"}
+           for f in dataclasses.fields(machine.background) if SPEC[Background][f.name][0] != "frequency"}
     for name, b in machine.bearings.items():
         for field in ("waviness", "roughness", "ball_size_spread"):
             out[f"bearings.{name}.surface.{field}"] = getattr(b.surface, field)

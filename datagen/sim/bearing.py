@@ -28,6 +28,7 @@ References
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -109,9 +110,16 @@ def _outer_conformity(bearing: Bearing) -> float:
 
 
 def _check_geometry(bearing: Bearing) -> None:
-    problems = field_problems(bearing, "bearing") + bearing_problems(bearing, "bearing")  # the machine's own rules
+    problems = _problems(bearing)
     if problems:
         raise ValueError("; ".join(problems))
+
+
+@functools.lru_cache(maxsize=64)
+def _problems(bearing: Bearing) -> tuple[str, ...]:
+    """The machine's own rules on ``bearing``, once per bearing (the statics ask for it about 20 times a
+    recording; a Bearing is frozen, so hashable)."""
+    return tuple(field_problems(bearing, "bearing") + bearing_problems(bearing, "bearing"))
 
 
 def hertz_constant(bearing: Bearing) -> float:

@@ -20,7 +20,8 @@ Steps, each skipped when its output is already in ``--work``:
 1. ``datagen build manifests/<uestc|mfpt>_bearing_sim.yaml`` into ``--sim`` (default ``WORK/sim``);
 2. ``datagen import`` of the measured files (a CSV listing with a label and speed per file) into
    ``WORK/real``, all in the ``test`` split;
-3. ``python -m training.train --model wdcnn`` on the simulated data (model selection on its
+3. ``python -m training.train`` on the simulated data (its default model: wdcnn, speccnn for ``--input
+   logspec``; model selection on its
    validation split only); ``--input``, ``--band``/``--order-domain`` and ``--augment`` are passed through, and with
    ``--adapt adabn|coral|dann`` the measured test recordings are the unlabelled target (``--target WORK/real``:
    their windows, never their labels, are seen in training), or with ``--adapt-on GLOB...`` other measured
@@ -249,7 +250,7 @@ def main(argv=None) -> int:
     if not (run_dir / "model.pt").exists():
         extra = (["--band", *a.band] if a.band else []) + (["--order-domain", a.order_domain] if a.order_domain else []) \
             + (["--target", target, "--adapt", a.adapt] if a.adapt else []) + (["--augment", *a.augment] if a.augment else [])
-        run([sys.executable, "-m", "training.train", "--data", sim, "--model", "wdcnn", "--out", run_dir,
+        run([sys.executable, "-m", "training.train", "--data", sim, "--out", run_dir,  # training's model for the input
              "--epochs", a.epochs, "--patience", a.patience, "--seed", a.seed, "--device", "cpu", "--quiet",
              "--input", a.input, *extra])
     run([sys.executable, "-m", "training.evaluate", "--checkpoint", run_dir / "model.pt", "--data", real,

@@ -7,13 +7,23 @@ import pandas as pd
 import pytest
 import yaml
 from cli_runner import run
+from figures import drawn, saved_figures, visible_axes
+from scipy.signal import welch
 
 from datagen import progress
 from datagen.dataset import runner, storage
 from datagen.dataset.manifest import ManifestError, manifest_from_dict, manifest_hash
 from datagen.dataset.rows import indicator_columns, make_row
 from datagen.dataset.sampling import plan, sample
-from datagen.diagnostics import MachineInfo, indicator_names, recording_indicators
+from datagen.diagnostics import (
+    MachineInfo,
+    bearing_frequencies,
+    envelope_spectrum,
+    indicator_names,
+    recording_indicators,
+)
+from datagen.diagnostics.indicators import demodulation_band
+from datagen.machines.load import load_machine
 from datagen.report import write_report
 
 RUNS = yaml.safe_load("""
@@ -118,18 +128,75 @@ def runs_dataset(tmp_path_factory):
     return root / "ds"
 
 
+def check_report_figures(dataset, report, figures, gear):
+    """Each figure of the report is drawn from the data: the curves from the stored signals and
+    indicator columns, computed here, and the markers at the bearing's and the mesh's frequencies."""
+    rows = storage.open_dataset(dataset).to_table().to_pandas().sort_values("index")
+    fs = float(rows["fs_hz"].iloc[0])
+    classes = list(rows.drop_duplicates("label").sort_values("label")["label_name"])
+    accel = {c: np.stack(rows.loc[rows["label_name"] == c, "accel"].to_list()) for c in classes}
+
+    axes = visible_axes(drawn(figures, report / "psd.png"))
+    assert [ax.get_title() for ax in axes] == [f"{c} vs healthy" for c in classes[1:]]
+    for ax, c in zip(axes, classes[1:]):
+        (faulty, healthy), (f, _) = ax.get_lines(), welch(accel[c][0], fs, nperseg=4096)
+        assert [faulty.get_label(), healthy.get_label()] == [c, "healthy"] and ax.get_xlim() == (0, fs / 2e3)
+        for line, name in ((faulty, c), (healthy, "healthy")):
+            np.testing.assert_allclose(line.get_xdata(), f / 1e3)
+            mean = welch(accel[name], fs, nperseg=4096)[1].mean(axis=0)
+            np.testing.assert_allclose(line.get_ydata(), 10 * np.log10(mean), rtol=1e-5, atol=1e-4)
+
+    speed = float(rows["speed_hz"].iloc[0])  # 10 Hz, the input and output shafts alike (32:32)
+    b = load_machine("unsw_spur_gearbox").bearings["output_de"]  # under the sensor
+    bf = bearing_frequencies(b.n_balls, b.ball_diameter, b.pitch_diameter, np.degrees(b.contact_angle), speed)
+    lines = {"shaft": speed, "FTF": bf.ftf, "BPFO": bf.bpfo, "BPFI": bf.bpfi, "2·BSF": bf.two_bsf, "GMF": 32 * speed}
+    axes = visible_axes(drawn(figures, report / "envelope.png"))
+    assert [ax.get_title() for ax in axes] == [f"{c}: mean squared-envelope spectrum" for c in classes]
+    assert (rows["speed_hz"] == speed).all()
+    for ax, c in zip(axes, classes):
+        curve, *markers = ax.get_lines()
+        drawn_at = {t.get_text(): m.get_xdata()[0] for t, m in zip(ax.texts, markers)}
+        assert drawn_at == pytest.approx(lines, rel=1e-9) and ax.get_xlim()[1] == pytest.approx(1.15 * 32 * speed)
+        spectra = [envelope_spectrum(r.accel, fs, demodulation_band(r.sk_fc_hz, r.sk_bandwidth_hz, fs))
+                   for r in rows[rows["label_name"] == c].itertuples()]
+        keep = spectra[0][0] <= ax.get_xlim()[1]
+        np.testing.assert_allclose(curve.get_xdata(), spectra[0][0][keep])
+        np.testing.assert_allclose(curve.get_ydata(), np.mean([e for _, e in spectra], axis=0)[keep], rtol=1e-6)
+
+    axes = visible_axes(drawn(figures, report / "gear_indicators.png"))
+    assert [ax.get_ylabel() for ax in axes] == ["FM4", "NA4 (run)", "FM0", "M6A", "M8A"]
+    assert [t.get_text() for t in axes[-1].get_xticklabels()] == [f"{k}\n{c}" for k, c in enumerate(classes)]
+    for ax, column in zip(axes, ("fm4", None, "fm0", "m6a", "m8a")):
+        *runs, median = ax.get_lines()
+        assert len(runs) == rows["run_id"].nunique() and median.get_label() == "median"
+        np.testing.assert_array_equal(median.get_xdata(), [0, 1, 2])
+        if column is None:  # NA4 over each run: the table's
+            np.testing.assert_allclose(median.get_ydata(), gear["NA4"].astype(float), rtol=1e-3)
+            continue
+        np.testing.assert_allclose(median.get_ydata(), rows.groupby("step")[column].median(), rtol=1e-12)
+        for line, (_, steps) in zip(runs, rows.sort_values("step").groupby("run_id")):
+            np.testing.assert_array_equal(line.get_ydata(), steps[column])
+
+    axes = visible_axes(drawn(figures, report / "bearing_indicators.png"))
+    assert [ax.get_ylabel() for ax in axes] == ["SES at BPFO", "SES at BPFI", "SES at 2·BSF", "kurtogram maximum"]
+    assert [t.get_text() for t in axes[-1].get_xticklabels()] == classes
+    for ax, column in zip(axes, ("ses_bpfo", "ses_bpfi", "ses_two_bsf", "sk_max")):
+        points, median = ax.get_lines()
+        np.testing.assert_array_equal(points.get_ydata(), rows[column])
+        np.testing.assert_array_equal(np.round(points.get_xdata()), rows["label"])  # jittered about the class
+        np.testing.assert_allclose(median.get_ydata(), rows.groupby("label")[column].median(), rtol=1e-12)
+
+
 def test_report_of_degradation_runs(runs_dataset, capsys, monkeypatch):
     monkeypatch.setattr(progress, "DELAY_S", 0)  # the bars show at once
-    code, out, err = run(capsys, "report", str(runs_dataset))
+    with saved_figures() as figures:
+        code, out, err = run(capsys, "report", str(runs_dataset))
     assert code == 0, err
     assert "statistics" in err and "rec/s" in err  # the progress bars of the passes over the recordings
     report = runs_dataset / "report"
     assert "wrote" in out and (report / "index.md").is_file()
     code, _, err = run(capsys, "report", str(runs_dataset), "--out", str(runs_dataset.parent / "quiet"), "--quiet")
     assert code == 0 and err == ""
-    for name in ("psd.png", "envelope.png", "gear_indicators.png", "bearing_indicators.png"):
-        size = (report / name).stat().st_size
-        assert 10e3 < size < 300e3, name
     gear = read_table(report / "index.md", "Gear indicators")
     assert list(gear.columns) == ["step", "FM4", "NA4", "FM0", "M6A", "M8A"] and list(gear["step"]) == ["0", "1", "2"]
     for col in ("FM4", "NA4", "M6A", "M8A"):
@@ -138,6 +205,7 @@ def test_report_of_degradation_runs(runs_dataset, capsys, monkeypatch):
     psd = read_table(report / "index.md", "Power spectral density")
     assert list(psd["class"]) == ["crack_40", "crack_80"]
     assert re.search(r"!\[.*\]\(envelope\.png\)", (report / "index.md").read_text())
+    check_report_figures(runs_dataset, report, figures, gear)
 
 
 def test_report_of_classes_uses_stored_indicators(tmp_path):

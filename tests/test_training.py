@@ -8,6 +8,7 @@ import numpy as np
 import pyarrow as pa
 import pytest
 import torch
+from figures import drawn, saved_figures
 
 from datagen.dataset import storage
 from datagen.dataset.runner import build
@@ -50,12 +51,32 @@ def tiny(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def trained(tiny, tmp_path_factory):
+def figures():
+    """The figures saved while this module's training and evaluation run (tests/figures.py)."""
+    with saved_figures() as saved:
+        yield saved
+
+
+@pytest.fixture(scope="module")
+def trained(tiny, tmp_path_factory, figures):
     out = tmp_path_factory.mktemp("run") / "wdcnn"
     return out, tr.train(out, data=str(tiny), model="wdcnn", progress=False, **FAST)
 
 
-def test_end_to_end_well_above_chance(trained):
+def check_confusion(fig, m, title):
+    """The confusion figure of metrics ``m``: row-normalised cells, the counts written in them, the
+    class names on both axes, the scores in the title."""
+    ax, = fig.axes
+    counts = np.array(m["confusion_matrix"], dtype=float)
+    np.testing.assert_allclose(ax.images[0].get_array(), counts / counts.sum(axis=1, keepdims=True))
+    written = {(round(t.get_position()[1]), round(t.get_position()[0])): int(t.get_text()) for t in ax.texts}
+    assert written == {(i, j): int(c) for (i, j), c in np.ndenumerate(counts) if c}
+    assert [t.get_text() for t in ax.get_xticklabels()] == [t.get_text() for t in ax.get_yticklabels()] == m["label_names"]
+    assert ax.get_title() == f"{title}\naccuracy {m['accuracy']:.3f}, balanced {m['balanced_accuracy']:.3f}, " \
+                             f"macro-F1 {m['macro_f1']:.3f}, n = {m['n']}"
+
+
+def test_end_to_end_well_above_chance(trained, tiny, figures):
     out, m = trained
     assert {"model.pt", "last.pt", "metrics.json", "confusion.png", "curves.png"} <= {p.name for p in out.iterdir()}
     assert m["split"] == "test" and m["label_names"] == ["healthy", "inner_race", "outer_race"]
@@ -66,9 +87,20 @@ def test_end_to_end_well_above_chance(trained):
     best = max(m["history"], key=lambda h: (h["val_macro_f1"], -h["val_loss"]))
     assert best["epoch"] == m["best_epoch"] and m["validation"]["macro_f1"] == pytest.approx(best["val_macro_f1"])
     assert json.loads((out / "metrics.json").read_text())["confusion_matrix"] == m["confusion_matrix"]
+    check_confusion(drawn(figures, out / "confusion.png"), m, f"wdcnn, test split of {tiny.name}")
+    loss, scores = drawn(figures, out / "curves.png").axes
+    epochs = [h["epoch"] for h in m["history"]]
+    curves = {line.get_label(): line for ax in (loss, scores) for line in ax.get_lines()}
+    assert set(curves) == {"train", "validation", "validation accuracy", "validation balanced accuracy",
+                           "validation macro f1", f"selected (epoch {m['best_epoch']})"}
+    for label, key in (("train", "train_loss"), ("validation", "val_loss"), ("validation accuracy", "val_accuracy"),
+                       ("validation macro f1", "val_macro_f1")):
+        np.testing.assert_array_equal(curves[label].get_xdata(), epochs)
+        np.testing.assert_allclose(curves[label].get_ydata(), [h[key] for h in m["history"]], rtol=1e-12)
+    assert list(curves[f"selected (epoch {m['best_epoch']})"].get_xdata()) == [m["best_epoch"]] * 2
 
 
-def test_evaluate_reproduces_train_test_metrics(trained, tiny, tmp_path):
+def test_evaluate_reproduces_train_test_metrics(trained, tiny, tmp_path, figures):
     out, m = trained
     e = ev.evaluate(out / "model.pt", tiny, tmp_path / "eval", split="test", progress=False)
     for key in ("accuracy", "macro_f1", "per_class_recall", "confusion_matrix", "label_names", "n"):
@@ -77,6 +109,7 @@ def test_evaluate_reproduces_train_test_metrics(trained, tiny, tmp_path):
     assert not e["resampled"] and e["unknown_labels"] == {} and e["splits"] == ["test"]
     assert {"metrics.json", "confusion.png", "predictions.csv"} <= {p.name for p in (tmp_path / "eval").iterdir()}
     assert len((tmp_path / "eval" / "predictions.csv").read_text().splitlines()) == 1 + 6
+    check_confusion(drawn(figures, tmp_path / "eval" / "confusion.png"), e, f"wdcnn on {tiny.name} [test]")
 
 
 def test_checkpoint_reloads(trained, tiny):

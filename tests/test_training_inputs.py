@@ -18,6 +18,7 @@ from training.metrics import classification_metrics
 from training.models import SpecCNN, create_model, load_classifier
 from training.regression import regression_metrics, targets
 
+from figures import drawn, saved_figures
 from test_training import tone, write_synthetic
 from test_training_data import _pulses
 
@@ -285,11 +286,21 @@ def test_fault_size_regression(tmp_path):
     assert m["unsized_recordings"] == unsized and m["recording"]["n"] == 15 - len(unsized)
     assert m["recording"]["mae"] < 0.25 and m["recording"]["faulty"]["spearman"] > 0.8, m["recording"]
     assert (tmp_path / "run" / "regression.png").exists() and not (tmp_path / "run" / "confusion.png").exists()
-    e = ev.evaluate(tmp_path / "run" / "model.pt", out, tmp_path / "eval", split="test", progress=False)
+    with saved_figures() as figures:
+        e = ev.evaluate(tmp_path / "run" / "model.pt", out, tmp_path / "eval", split="test", progress=False)
     assert e["mae"] == pytest.approx(m["mae"]) and e["recording"]["spearman"] == pytest.approx(m["recording"]["spearman"])
     assert "MAE" in ev.summary(e) and "unknown fault_size_mm" in ev.summary(e)
     lines = (tmp_path / "eval" / "predictions.csv").read_text().splitlines()
     assert lines[0] == "sample_id,split,true,predicted,windows" and len(lines) == 16
+    # the figure: a point per sized recording at (true, predicted) as predictions.csv has them, the identity line
+    ax, = drawn(figures, tmp_path / "eval" / "regression.png").axes
+    known = [line.split(",") for line in lines[1:] if line.split(",")[2]]
+    points = np.array([(float(t), float(p)) for _, _, t, p, _ in known])
+    assert len(points) == e["recording"]["n"] == 15 - len(unsized)
+    np.testing.assert_allclose(ax.collections[0].get_offsets(), points, rtol=1e-5)
+    identity, = ax.get_lines()
+    assert list(identity.get_xdata()) == list(identity.get_ydata()) == pytest.approx([0, 1.05 * points.max()], rel=1e-5)
+    assert ax.get_xlabel() == "true" and "MAE" in ax.get_title()
 
 
 # ----------------------------------------------------------------------------------------- metrics and errors

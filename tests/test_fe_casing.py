@@ -93,23 +93,32 @@ def test_pads_give_low_rigid_body_frequencies(padded_model):
 
 
 def test_casing_superelement_matches_the_full_model():
-    """Hubs free, on the pads: the reduced model's frequencies are upper bounds within 1 % of
-    the full model's up to a third of the cut-off (1.4 % at 0.45 f_cut), with MAC > 0.95
+    """The reduction method of the default casing (docs/cms.md) on a coarse one, hubs free, on the
+    pads: with the fixed-interface modes below f_cut, the reduced model's elastic frequencies below
+    f_cut / 3 are upper bounds within 0.6 % of the full model's (0.46 % measured), MAC > 0.99
+    (0.997). A wrong reduction fails: the same with only the modes below ~f_cut / 1.5 is 1.2 % off
     (trilinear elements, to be quick)."""
     g = CasingGeometry()
     padded_model = casing_model(g, COARSE, order=1)
     idx = np.concatenate([padded_model.dofs.find(n, c) for n, c in hub_boundary(g).items()])
     f_cut = 15e3
     red = craig_bampton(padded_model.M, padded_model.K, idx, f_cut=f_cut)
-    w, Q = eigh(red.K_r, red.M_r)
-    f_red = np.sqrt(np.abs(w)) / (2 * np.pi)
-    n = int(np.searchsorted(f_red, f_cut / 3))
-    f_full, V = lowest(padded_model, n + 4)
-    band = slice(6, n)
-    assert n > 20
-    assert np.all(f_red[band] >= f_full[band] * (1 - 1e-9))
-    np.testing.assert_allclose(f_red[band], f_full[band], rtol=1e-2)
-    assert np.diag(mac(V[:, band], red.T @ Q[:, band])).min() > 0.95
+    f_full, V = lowest(padded_model, 30)
+    band = slice(6, int(np.searchsorted(f_full, f_cut / 3)))  # the elastic modes below f_cut / 3
+    assert band.stop - band.start >= 18 and band.stop < len(f_full)
+    nb, nk = len(idx), len(red.frequencies)
+
+    def reduced(k):
+        """Frequencies and modes with the lowest k fixed-interface modes only (the leading block)."""
+        w, Q = eigh(red.K_r[:nb + k, :nb + k], red.M_r[:nb + k, :nb + k])
+        return np.sqrt(np.abs(w))[band] / (2 * np.pi), Q[:, band]
+
+    f_red, Q = reduced(nk)
+    assert np.all(f_red >= f_full[band] * (1 - 1e-9))  # upper bounds
+    assert np.max(f_red / f_full[band] - 1) < 6e-3
+    assert np.diag(mac(V[:, band], red.T @ Q)).min() > 0.99
+    f_few = reduced(nk // 2)[0]  # too few modes: the band is then half the highest one
+    assert red.frequencies[nk // 2 - 1] < f_cut / 1.5 and np.max(f_few / f_full[band] - 1) > 1e-2
 
 
 def test_superelement_is_cached_once_for_concurrent_workers(tmp_path, casing_builds):

@@ -2,6 +2,7 @@
 signals against the lumped model. A coarse casing (trilinear, 30 mm elements, 60 modes) keeps the
 reductions to about a second; the cache goes to a temporary directory."""
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -65,6 +66,23 @@ def test_assembled_size_and_names(machine):
     assert {f"{b}.pedestal.{c}" for b in machine.bearings for c in ("x", "y", "z", "rx", "ry", "rz")} <= set(dofs)
     assert not any("resonator" in d or d.startswith("casing.x") for d in dofs)
     assert cm.model.M.shape == (len(dofs), len(dofs)) and np.allclose(cm.model.M, cm.model.M.T)
+
+
+def test_default_model_has_44_physical_and_144_modal_coordinates():
+    """docs/cms.md: the default model's coordinates, counted on the assembled model with the preset's
+    settings (140 casing modes, 2 per shaft) on the coarsest casing mesh (150 mm trilinear elements,
+    2,328 DOF, which has the 140 fixed-interface modes: the count does not depend on the mesh)."""
+    m = load_machine("unsw_spur_gearbox", {"cms.casing.element_size": 0.15, "cms.casing.element_order": 1})
+    assert m.cms.casing.n_modes == 140 and m.cms.shafts.n_modes == 2
+    dofs = cms_model(m, np.random.default_rng(0)).model.dofs
+    assert casing_superelement(m).frequencies.size == 140
+    count = lambda pattern: sum(re.fullmatch(pattern, d) is not None for d in dofs)  # noqa: E731
+    modal = {"casing": count(r"casing\.mode\d+"), "shafts": count(r"(input|output)\.mode\d+")}
+    physical = {"casing": count(r"\w+\.pedestal\.(x|y|z|rx|ry|rz)"),  # 6 per bearing housing
+                "shafts": count(r"\w+\.(shaft|centre)\.[xy]"),  # x, y of 2 bearing seats and a gear per shaft
+                "drive train": count(r"\w+\.theta")}  # the lumped rotors
+    assert physical == {"casing": 24, "shafts": 2 * 6, "drive train": 8} and modal == {"casing": 140, "shafts": 2 * 2}
+    assert sum(physical.values()) == 44 and sum(modal.values()) == 144 and len(dofs) == 44 + 144
 
 
 def test_static_load_balance(machine):

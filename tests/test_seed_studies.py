@@ -22,36 +22,46 @@ from datagen.machines.load import machine_from_dict
 
 MANIFESTS = Path(__file__).resolve().parents[1] / "manifests"
 DURATION_S = 1.0
+COARSE_CASING = {"cms.casing.element_size": 0.03, "cms.casing.element_order": 1, "cms.casing.n_modes": 60}  # test_cms's
 
 
-def rows(manifest: str, n_per_class: int):
-    """Rows of the first ``n_per_class`` recordings of each class (whole runs for a progression)."""
+def rows(manifest: str, n_per_class: int, fidelity: str = "lpm", overrides: dict | None = None):
+    """Rows of the first ``n_per_class`` recordings of each class (whole runs for a progression),
+    simulated with ``fidelity`` and the machine ``overrides`` added to the manifest's."""
     specs, seen = [], {}
     for spec in plan(load_manifest(MANIFESTS / manifest)):
         seen[spec.label] = seen.get(spec.label, 0) + 1
         if seen[spec.label] <= n_per_class:
-            specs.append(dataclasses.replace(spec, duration_s=DURATION_S))
+            specs.append(dataclasses.replace(spec, duration_s=DURATION_S, fidelity=fidelity,
+                                             machine_overrides={**spec.machine_overrides, **(overrides or {})}))
     return [make_row(s, indicators=True) for s in specs]
 
 
-def band_rise_db(faulty, healthy, lo, hi):
-    """Band power of the faulty recording over the healthy one, dB (Welch)."""
+def band_rise_db(faulty, healthy, lo, hi, median=False):
+    """Band power of the faulty recording over the healthy one, dB (Welch); with ``median``, the median
+    over the band of the difference of the dB spectra (the level between the strong lines)."""
     f, p_f = welch(faulty["accel"], faulty["fs_hz"], nperseg=4096)
     _, p_h = welch(healthy["accel"], healthy["fs_hz"], nperseg=4096)
     band = (f >= lo) & (f < hi)
+    if median:
+        return np.median(10 * np.log10(p_f[band] / p_h[band]))
     return 10 * np.log10(p_f[band].mean() / p_h[band].mean())
+
+
+def by_class(recordings):
+    out = {}
+    for r in recordings:
+        out.setdefault(r["label_name"], []).append(r)
+    return out
 
 
 @pytest.fixture(scope="module")
 def bearing_study():
-    by_class = {}
-    for r in rows("unsw_bearing_faults.yaml", 2):
-        by_class.setdefault(r["label_name"], []).append(r)
-    return by_class
+    return by_class(rows("unsw_bearing_faults.yaml", 2))
 
 
-def rises(study, fault, lo, hi):
-    return [band_rise_db(f, h, lo, hi) for f, h in zip(study[fault], study["healthy"])]
+def rises(study, fault, lo, hi, median=False):
+    return [band_rise_db(f, h, lo, hi, median) for f, h in zip(study[fault], study["healthy"])]
 
 
 def test_extended_race_faults_raise_the_high_frequency_psd(bearing_study):
@@ -91,6 +101,34 @@ def test_extended_race_faults_raise_the_low_band_and_the_kurtogram_as_documented
     healthy = max(r["sk_max"] for r in bearing_study["healthy"])
     assert min(r["sk_max"] for r in bearing_study["inner_race_extended"]) > 2 * healthy
     assert max(r["sk_max"] for r in bearing_study["outer_race_extended"]) < 2 * healthy
+
+
+@pytest.fixture(scope="module")
+def cms_bearing_study(tmp_path_factory):
+    """The same recordings with ``fidelity: cms`` on the coarse casing of tests/test_cms.py (trilinear
+    30 mm elements, 60 fixed-interface modes to 12.4 kHz; the recovered sensor is valid to about
+    6 kHz), reduced into a temporary cache."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("GEARBOX_DATAGEN_CACHE", str(tmp_path_factory.mktemp("fe_cache")))
+        return by_class(rows("unsw_bearing_faults.yaml", 2, "cms", COARSE_CASING))
+
+
+def test_cms_bearing_study_as_documented(bearing_study, cms_bearing_study):
+    """docs/validation.md, "The same study with fidelity: cms", on the coarse casing: the 0-2 kHz rise
+    with an extended fault is larger than the lumped model's (measured cms 23-29 dB inner, 36-41 dB
+    outer, against lpm's 6-12 and 15-16); the 2-10 kHz band power barely moves (0.1 and 0.3-0.5 dB,
+    the mesh harmonics') while the level between the mesh lines rises (median 18-19 and 27 dB); the
+    high-frequency rise is smaller than the lumped model's (median above 10 kHz 15 and 24-26 dB
+    against 21 and 32-34); the envelope line at BPFO of the outer race is far above the healthy
+    recordings' (20,000x measured)."""
+    lpm, cms = bearing_study, cms_bearing_study
+    for fault in ("inner_race_extended", "outer_race_extended"):
+        assert min(rises(cms, fault, 0.0, 2e3)) > max(rises(lpm, fault, 0.0, 2e3)) + 5.0, fault
+        assert max(abs(r) for r in rises(cms, fault, 2e3, 10e3)) < 1.0, fault
+        assert min(rises(cms, fault, 2e3, 10e3, median=True)) > 10.0, fault
+        assert max(rises(cms, fault, 10e3, 24e3, median=True)) < min(rises(lpm, fault, 10e3, 24e3, median=True)) - 3.0
+    healthy = max(r["ses_bpfo"] for r in cms["healthy"])
+    assert min(r["ses_bpfo"] for r in cms["outer_race_extended"]) > 1000 * healthy
 
 
 @pytest.fixture(scope="module")

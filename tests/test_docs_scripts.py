@@ -40,7 +40,9 @@ def test_the_calibrated_manifest_takes_the_classes_and_only_the_fault_side_range
     assert calibrated["classes"] == [{"name": "healthy", "type": "healthy"}]  # inputs untouched
 
 
-def test_the_test_set_holds_only_the_healthy_recordings_second_halves(tmp_path):
+@pytest.mark.parametrize("every", [False, True])
+def test_the_test_set_holds_only_the_second_halves_the_calibration_did_not_see(tmp_path, every):
+    """Healthy recordings' second halves (calibrate_uestc.py), or every one's (calibrate_mfpt.py, unlabelled)."""
     s2r = _script("sim_to_real")
     x = np.arange(1001.0)
     rows = []
@@ -52,8 +54,28 @@ def test_the_test_set_holds_only_the_healthy_recordings_second_halves(tmp_path):
         w = csv.DictWriter(f, list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    out = list(csv.DictReader(open(s2r.second_half_listing(listing, tmp_path / "halves", "SampleFrequency", "Data"))))
+    out = list(csv.DictReader(open(s2r.second_half_listing(listing, tmp_path / "halves", "SampleFrequency", "Data",
+                                                          every))))
     assert [r["sample_id"] for r in out] == ["N_1000_1", "I_1000_1"]
     healthy, inner = (np.load(r["file"]) for r in out)
-    assert np.array_equal(healthy, x[500:]) and np.array_equal(inner, x)  # disjoint from a first half [0, 500)
-    assert float(out[0]["start_s"]) == pytest.approx(500 / 20000) and float(out[1]["start_s"]) == 0
+    assert np.array_equal(healthy, x[500:]) and np.array_equal(inner, x[500:] if every else x)  # not [0, 500)
+    assert float(out[0]["start_s"]) == pytest.approx(500 / 20000)
+    assert float(out[1]["start_s"]) == pytest.approx(500 / 20000 if every else 0)
+
+
+def test_the_mfpt_calibration_imports_the_first_halves_and_keeps_the_load_zone_ranges(tmp_path, monkeypatch):
+    cal = _script("calibrate_mfpt")
+    data = tmp_path / "data"
+    data.mkdir()
+    for name in ("InnerRaceFault_vload_1", "OuterRaceFault_vload_2"):
+        savemat(data / f"{name}.mat", {"bearing": {"gs": np.arange(1001.0)[:, None], "sr": 48828.0}})
+    calls = []
+    monkeypatch.setattr(cal, "run", lambda cmd: calls.append([str(c) for c in cmd]))
+    with pytest.raises(FileNotFoundError):  # the fake run writes no report
+        cal.main(["--data", str(data), "--work", str(tmp_path / "work")])
+    imported, calibrated = calls[0], calls[1]
+    assert imported[imported.index("--length") + 1] == "500" and imported[imported.index("--scale") + 1] == "9.80665"
+    assert "--unlabelled" in calibrated and calibrated[calibrated.index("--machine") + 1] == "mfpt_rig"
+    labels = [r["label"] for r in csv.DictReader(open(tmp_path / "work" / "mfpt.csv"))]
+    assert labels == ["inner_race", "outer_race"]
+    assert any(r.match("bearings.test.surface.ovality") for r in cal.OVALITY_SIDE)

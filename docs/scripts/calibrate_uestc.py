@@ -48,10 +48,10 @@ def run(cmd: list) -> None:
     subprocess.run([str(c) for c in cmd], check=True, env=env, cwd=REPO)
 
 
-def with_classes(calibrated: dict, faults: dict) -> dict:
-    """The calibrated manifest with ``faults``' classes, counts, signal and seed, its load and radial load,
-    and its randomized parameters of :data:`FAULT_SIDE`."""
-    out = {**calibrated, "name": "uestc_calibrated_sim", "output": "datasets/uestc_calibrated_sim"}
+def with_classes(calibrated: dict, faults: dict, name: str = "uestc_calibrated_sim", fault_side=FAULT_SIDE) -> dict:
+    """The calibrated manifest named ``name`` with ``faults``' classes, counts, signal and seed, its load and
+    radial load, and its randomized parameters matching ``fault_side``."""
+    out = {**calibrated, "name": name, "output": f"datasets/{name}"}
     for key in ("seed", "signal", "samples_per_class", "classes", "min_fault_visibility"):
         if key in faults:
             out[key] = faults[key]
@@ -59,7 +59,7 @@ def with_classes(calibrated: dict, faults: dict) -> dict:
     out["operating_conditions"] = {**calibrated["operating_conditions"],
                                    **{k: conditions[k] for k in ("load_nm", "radial_load_n") if k in conditions}}
     out["randomize"] = {**calibrated.get("randomize", {}),
-                        **{k: v for k, v in faults.get("randomize", {}).items() if any(r.match(k) for r in FAULT_SIDE)}}
+                        **{k: v for k, v in faults.get("randomize", {}).items() if any(r.match(k) for r in fault_side)}}
     return out
 
 

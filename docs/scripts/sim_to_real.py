@@ -159,14 +159,15 @@ def segment_listing(listing: Path, out: Path, seconds: float, per_file: int, fs_
     return seg_listing
 
 
-def second_half_listing(listing: Path, out: Path, fs_key: str, key: str) -> Path:
-    """The recordings of ``listing``, each healthy one cut to its second half (its first half calibrated
-    the machine: docs/scripts/calibrate_uestc.py), saved as .npy; returns their listing."""
+def second_half_listing(listing: Path, out: Path, fs_key: str, key: str, every: bool = False) -> Path:
+    """The recordings of ``listing``, each healthy one (``every``: each one) cut to its second half (its
+    first half calibrated the machine: docs/scripts/calibrate_uestc.py, calibrate_mfpt.py), saved as
+    .npy; returns their listing."""
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for r in csv.DictReader(open(listing)):
         x, fs = _signal(r, fs_key, key)
-        start = len(x) // 2 if r["label"] == "healthy" else 0
+        start = len(x) // 2 if every or r["label"] == "healthy" else 0
         rows.append(_save_piece(r, x, start, len(x) - start, fs, out / f"{Path(r['file']).stem}.npy"))
     half_listing = out / "listing.csv"
     _write_listing(half_listing, rows)
@@ -210,6 +211,8 @@ def main(argv=None) -> int:
     p.add_argument("--scale", type=float, help="signal factor to m/s^2 (default: UESTC 1/10.22e-3, MFPT 9.80665)")
     p.add_argument("--healthy-second-half", action="store_true", help="measured healthy recordings: their "
                    "second halves only (for a machine calibrated on their first halves, docs/scripts/calibrate_uestc.py)")
+    p.add_argument("--second-half", action="store_true", help="every measured recording: its second half only "
+                   "(for a machine calibrated on the first halves, unlabelled: docs/scripts/calibrate_mfpt.py)")
     p.add_argument("--no-realism", action="store_true", help="skip datagen realism")
     p.add_argument("--segment", type=float, default=1.0, help="length of the measured pieces for realism, s "
                    "(default %(default)s, the simulated recordings' length)")
@@ -235,8 +238,9 @@ def main(argv=None) -> int:
         n = (uestc_listing if a.source == "uestc" else mfpt_listing)(a.data, listing, include)
         print(f"  {n} files")
         reading = ["--key", key, "--fs-key", fs_key]
-        if a.healthy_second_half:
-            listing, reading = second_half_listing(listing, out.parent / f"{out.name}_halves", fs_key, key), []
+        if a.healthy_second_half or a.second_half:
+            listing = second_half_listing(listing, out.parent / f"{out.name}_halves", fs_key, key, a.second_half)
+            reading = []
         name = f"{a.source}_measured" + ("_target" if out != real else "")
         run(datagen + ["import", "--list", listing, "--out", out, "--name", name, *reading, "--load-nm", "0",
                        "--scale", scale])
@@ -272,7 +276,8 @@ def main(argv=None) -> int:
     for r in csv.DictReader(open(eval_dir / "predictions.csv")):
         print(f"  {r['sample_id']}: {r['true']} -> {r['predicted']} ({float(r['probability']):.2f}, {r['windows']} windows)")
     summary = {"source": a.source, "simulated": str(sim), "measured": str(real), "input": a.input, "adapt": a.adapt,
-               "augment": val["config"]["augment"], "healthy_second_half": a.healthy_second_half, "seed": a.seed,
+               "augment": val["config"]["augment"], "healthy_second_half": a.healthy_second_half,
+               "second_half": a.second_half, "seed": a.seed,
                "validation_balanced_accuracy": val.get("validation", val)["balanced_accuracy"],
                "window": {"balanced_accuracy": m["balanced_accuracy"], "accuracy": m["accuracy"],
                           "per_class_recall": m["per_class_recall"], "confusion_matrix": m["confusion_matrix"]},

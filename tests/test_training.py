@@ -169,6 +169,41 @@ def test_resume_equals_uninterrupted(tiny, tmp_path):
         tr.train(tmp_path / "none", resume=True, progress=False)
 
 
+def test_swa_keeps_the_mean_of_the_epochs_weights(tiny, tmp_path):
+    """The weights kept with ``swa=2`` over 4 epochs are the mean of the weights at the end of epochs 2, 3
+    and 4 (each read from a run stopped there, which equals the uninterrupted one); its batch norm is
+    re-estimated on the training batches; a resumed run keeps the same mean."""
+    opts = dict(data=str(tiny), model="wdcnn", batch_size=32, patience=100, seed=1, progress=False,
+                augment=["path", "noise", "polarity"])
+    states = []
+    for epochs in (2, 3, 4):
+        tr.train(tmp_path / "steps", resume=epochs > 2, epochs=epochs, **(opts if epochs == 2 else {"progress": False}))
+        states.append(torch.load(tmp_path / "steps" / "last.pt", weights_only=True)["model"])
+    m = tr.train(tmp_path / "swa", epochs=4, swa=2, **opts)
+    assert m["swa"] == {"from_epoch": 2, "epochs": 3} and m["selection"].startswith("weights averaged over epochs 2-4")
+    kept = torch.load(tmp_path / "swa" / "model.pt", weights_only=True)["state_dict"]
+    weights = [k for k, v in kept.items() if v.is_floating_point() and "running" not in k]
+    for k in weights:
+        torch.testing.assert_close(kept[k], sum(s[k].double() for s in states).float() / 3, rtol=1e-6, atol=1e-7)
+    # batch norm: the first layer's mean is the mean of its input's batch means over the training batches
+    model = create_model("wdcnn", **torch.load(tmp_path / "swa" / "model.pt", weights_only=True)["model_args"])
+    model.load_state_dict(kept)
+    cfg = {**tr.DEFAULTS, **opts, "swa": 2, "hop": 1024, "augment": ["path", "noise", "polarity"]}
+    ckpt = torch.load(tmp_path / "swa" / "model.pt", weights_only=True)
+    items = tr.dataset_for("wdcnn", ckpt["preprocessing"], ckpt["fs_hz"], tr.storage.open_dataset(str(tiny)), "train",
+                           hop=1024)
+    conv = model.features[0]
+    means = [conv(x).mean(dim=(0, 2)) for x in tr._training_inputs(items, None, cfg, tr.PathPrior())]
+    torch.testing.assert_close(kept["features.1.running_mean"], torch.stack(means).mean(0).detach(), rtol=1e-4, atol=1e-5)
+    assert not torch.allclose(kept["features.1.running_mean"], sum(s["features.1.running_mean"] for s in states) / 3)
+    tr.train(tmp_path / "cut", epochs=3, swa=2, **opts)
+    tr.train(tmp_path / "cut", resume=True, epochs=4, progress=False)
+    cut = torch.load(tmp_path / "cut" / "model.pt", weights_only=True)["state_dict"]
+    assert all(torch.equal(cut[k], kept[k]) for k in kept)
+    with pytest.raises(ValueError, match="swa: averaging from epoch 5 needs at least that many --epochs"):
+        tr.train(tmp_path / "late", epochs=4, swa=5, **opts)
+
+
 # ------------------------------------------------------------------------------------------------ synthetic data
 
 

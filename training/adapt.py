@@ -94,11 +94,10 @@ def alignment_loss(method: str, source: torch.Tensor, target: torch.Tensor, disc
 
 
 @torch.no_grad()
-def adabn(model: nn.Module, items, device, batch_size: int = 256) -> int:
-    """Re-estimate the running mean and variance of every batch-norm layer of ``model`` on ``items``
-    (in order, batches of ``batch_size``): each becomes the mean over the batches of the batch
-    statistics (``momentum=None``); the weights are not touched. Leaves ``model`` in eval mode; returns
-    the number of windows used."""
+def batch_norm_statistics(model: nn.Module, batches, device) -> int:
+    """Re-estimate the running mean and variance of every batch-norm layer of ``model`` on the input
+    ``batches``: each becomes the mean over the batches of the batch statistics (``momentum=None``);
+    the weights are not touched. Leaves ``model`` in eval mode; returns the number of windows used."""
     layers = [m for m in model.modules() if isinstance(m, BN)]
     momenta = [m.momentum for m in layers]
     for m in layers:
@@ -106,10 +105,16 @@ def adabn(model: nn.Module, items, device, batch_size: int = 256) -> int:
         m.momentum = None
     model.train()
     n = 0
-    for x, _ in DataLoader(items, batch_size=batch_size):
+    for x in batches:
         model(x.to(device))
         n += len(x)
     for m, momentum in zip(layers, momenta):
         m.momentum = momentum
     model.eval()
     return n
+
+
+def adabn(model: nn.Module, items, device, batch_size: int = 256) -> int:
+    """:func:`batch_norm_statistics` of ``model`` on the windows of ``items`` (in order, batches of
+    ``batch_size``)."""
+    return batch_norm_statistics(model, (x for x, _ in DataLoader(items, batch_size=batch_size)), device)

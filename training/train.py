@@ -13,7 +13,8 @@ numeric indicator columns of each recording (:mod:`training.inputs`).
 
 Domain adaptation (:mod:`training.adapt`): ``--target DATA --adapt adabn|coral|dann`` adapts the model to the
 windows of every split of DATA, whose labels are never read (the model is still selected on the
-source validation split). ``--task regression --target-column COLUMN`` trains a regressor (MSE on the
+source validation split). ``--swa EPOCH`` keeps the mean of the weights of every epoch from EPOCH on
+instead of the best epoch's (:mod:`training.swa`). ``--task regression --target-column COLUMN`` trains a regressor (MSE on the
 standardised target, selected by validation MAE; :mod:`training.regression` for healthy and unsized
 recordings).
 
@@ -24,7 +25,7 @@ read once, after training, by the same code as ``training.evaluate``. Determinis
 CPU (shuffling is seeded per epoch, so a resumed run equals an uninterrupted one); CUDA is used when
 present (``--device``), not bit-exact.
 
-Writes to ``--out``: ``model.pt`` (best weights, label names, sample rate, preprocessing: what
+Writes to ``--out``: ``model.pt`` (best or averaged weights, label names, sample rate, preprocessing: what
 ``training.evaluate`` needs), ``last.pt`` (the state ``--resume`` continues from), ``metrics.json``
 (test metrics, or validation ones without a test split: accuracy, balanced accuracy, macro-F1, per-class
 recall, confusion matrix, label names, or a regressor's MAE and rank correlation; per recording too;
@@ -48,12 +49,13 @@ from tqdm import tqdm
 from datagen.dataset import storage
 
 from . import parser, regression
-from .adapt import ADAPT, ALIGN, DomainDiscriminator, adabn, alignment_loss
+from .adapt import ADAPT, ALIGN, DomainDiscriminator, adabn, alignment_loss, batch_norm_statistics
 from .augment import AUGMENTS, FIRST_PATH_PRIOR, PathPrior, augment, check_augments
 from .data import feature_columns
 from .evaluate import dataset_for, device_for, outputs, predict, score_task, summary, write_figure
 from .inputs import INPUTS, input_shape
 from .metrics import classification_metrics, plot_curves
+from .swa import WeightAverage
 from .models import (CHECKPOINT_FORMAT, MODELS, SIGNAL_MODELS, SPECTROGRAM_MODELS, create_model, load_checkpoint,
                      save_checkpoint)
 
@@ -63,11 +65,11 @@ DEFAULTS = {
     "fs": None, "features": None, "patience": 10, "seed": 0, "train_split": "train", "val_split": "validation",
     "test_split": "test", "device": "auto", "workers": 0, "checksums": True, "input": "raw", "band": None,
     "nperseg": 128, "target": None, "adapt": None, "adapt_weight": 1.0, "task": "classification",
-    "target_column": None, "augment": None, "path_prior": None,
+    "target_column": None, "augment": None, "path_prior": None, "swa": None,
 }
 TASKS = ("classification", "regression")
 RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers", "checksums")
-RESUME_STATE = ("config", "history", "best_epoch", "best_score", "best_state", "model", "optimizer")  # last.pt
+RESUME_STATE = ("config", "history", "best_epoch", "best_score", "best_state", "model", "optimizer")  # last.pt, and "swa"
 
 
 class LeakageError(ValueError):
@@ -114,7 +116,8 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         cfg["model"] = cfg["model"] or ("speccnn" if cfg["input"] == "logspec" else "wdcnn")
         if cfg["model"] not in MODELS:
             raise ValueError(f"unknown model {cfg['model']!r} (models: {', '.join(MODELS)})")
-        small = [k for k in ("epochs", "patience", "batch_size", "window") if cfg[k] < 1]
+        small = [k for k in ("epochs", "patience", "batch_size", "window") + (("swa",) if cfg["swa"] is not None else ())
+                 if cfg[k] < 1]
         if small:
             raise ValueError(f"train: {', '.join(small)} must be at least 1")
         if cfg["augment"] is None:  # by default every augmentation where it applies
@@ -122,6 +125,8 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         cfg["augment"] = list(check_augments(cfg["augment"]))
         cfg["path_prior"] = dataclasses.asdict(PathPrior.from_dict(cfg["path_prior"] or {}))  # stored: resumed as trained
         _check_options(cfg)
+        if cfg["swa"] is not None and cfg["swa"] > cfg["epochs"]:
+            raise ValueError(f"swa: averaging from epoch {cfg['swa']} needs at least that many --epochs, not {cfg['epochs']}")
         cfg["hop"] = cfg["hop"] or max(1, cfg["window"] // 2)
         cfg["columns"] = list(cfg["columns"])
         cfg["band"] = None if cfg["band"] is None else [float(b) for b in cfg["band"]]
@@ -130,7 +135,7 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         raise FileNotFoundError(f"{last}: no run to resume")
     state = load_checkpoint(last, "cpu", RESUME_STATE)
     # a run from before an option existed ran with its default
-    cfg = DEFAULTS | {"augment": [], "path_prior": dataclasses.asdict(FIRST_PATH_PRIOR)} | state["config"]
+    cfg = DEFAULTS | {"augment": [], "path_prior": dataclasses.asdict(FIRST_PATH_PRIOR), "swa": None} | state["config"]
     changed = [k for k, v in options.items() if k not in RESUME_MAY_CHANGE and v != cfg[k]]
     if changed:
         raise ValueError(f"--resume: {', '.join(changed)} differ from the run in {out} (only "
@@ -247,11 +252,13 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     opt = torch.optim.Adam([*model.parameters(), *(disc.parameters() if disc else [])], lr=cfg["lr"],
                            weight_decay=cfg["weight_decay"])
     history, best_epoch, best_score, best_state = [], None, None, None
+    average = WeightAverage()
     if state is not None:
         model.load_state_dict(state["model"])
         if disc is not None:
             disc.load_state_dict(state["discriminator"])
         opt.load_state_dict(state["optimizer"])
+        average = WeightAverage(state.get("swa"))
         history, best_epoch, best_score, best_state = (state["history"], state["best_epoch"],
                                                        tuple(state["best_score"]), state["best_state"])
     out.mkdir(parents=True, exist_ok=True)
@@ -261,6 +268,12 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     loss_fn = torch.nn.MSELoss() if regressor else torch.nn.CrossEntropyLoss()
     val_idx = val_truth.index if regressor else slice(None)  # the windows the validation loss reads
     val_y = torch.from_numpy(val_truth.y) if regressor else torch.as_tensor(val_items.labels)
+
+    def validate():  # the validation loss, scores (val_* keys) and selection key of the model as it is
+        raw = predict(model, val_items, dev)
+        val_loss = float(loss_fn(_squeeze(torch.from_numpy(raw[val_idx]), regressor), val_y))
+        return (val_loss, *_validation(checkpoint, val_items, raw, val_loss))
+
     stopped = False
     prior = PathPrior.from_dict(cfg["path_prior"])
     for epoch in range(len(history) + 1, cfg["epochs"] + 1):
@@ -277,9 +290,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
         total, n = 0.0, 0
         bar = tqdm(loader, desc=f"epoch {epoch}/{cfg['epochs']}", disable=not progress, leave=False)
         for step, (x, y) in enumerate(bar):
-            if cfg["augment"]:
-                x = augment(x, cfg["augment"], nuisance, per_window=cfg["normalize"] == "per_window", prior=prior)
-            x, y = x.to(dev), y.to(dev)
+            x, y = _augmented(x, cfg, nuisance, prior).to(dev), y.to(dev)
             opt.zero_grad()
             if targets is None:
                 loss = loss_fn(_squeeze(model(x), regressor), y)
@@ -292,9 +303,9 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
             opt.step()
             total, n = total + loss.item() * len(y), n + len(y)
             bar.set_postfix(loss=f"{total / n:.4f}")
-        raw = predict(model, val_items, dev)
-        val_loss = float(loss_fn(_squeeze(torch.from_numpy(raw[val_idx]), regressor), val_y))
-        val, score_key = _validation(checkpoint, val_items, raw, val_loss)
+        val_loss, val, score_key = validate()
+        if cfg["swa"] is not None and epoch >= cfg["swa"]:
+            average.update(model)
         history.append({"epoch": epoch, "train_loss": total / n, "val_loss": val_loss, **val,
                         "seconds": round(time.perf_counter() - t0, 3)})
         if best_score is None or score_key > best_score:
@@ -304,7 +315,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
                                                            "val_metrics": {k[4:]: v for k, v in val.items()}})
         save_checkpoint(out / "last.pt", {"config": cfg, "history": history, "best_epoch": best_epoch,
                                           "best_score": list(best_score), "best_state": best_state,
-                                          "model": model.state_dict(), "optimizer": opt.state_dict(),
+                                          "model": model.state_dict(), "optimizer": opt.state_dict(), "swa": average.state(),
                                           **({"discriminator": disc.state_dict()} if disc else {})})
         if progress:
             tqdm.write(f"epoch {epoch}: train loss {total / n:.4f}, val loss {val_loss:.4f}, "
@@ -312,6 +323,14 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
                        + (" *" if best_epoch == epoch else ""))
 
     model.load_state_dict(best_state)
+    swa = None
+    if average.count:  # the mean of the epochs' weights replaces the best epoch's
+        model.load_state_dict(average.averaged(best_state))
+        batch_norm_statistics(model, _training_inputs(fit_items, target_items, cfg, prior), dev)
+        best_state = {k: v.cpu() for k, v in model.state_dict().items()}
+        swa = {"from_epoch": cfg["swa"], "epochs": average.count}
+        save_checkpoint(out / "model.pt", checkpoint | {"state_dict": best_state, "best_epoch": best_epoch, "swa": swa,
+                                                       "val_metrics": {k[4:]: v for k, v in validate()[1].items()}})
     parts = {"validation": val_items, **({"test": test_items} if test_items is not None else {})}
     results = {role: score_task(checkpoint, [(items, outputs(checkpoint, predict(model, items, dev)))])
                for role, items in parts.items()}
@@ -331,9 +350,10 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
     metrics = {"model": name, "data": str(cfg["data"]), "split": cfg["test_split"] if test_items is not None else cfg["val_split"],
                "input": cfg["input"], "task": cfg["task"], **results[reported][0],
                "validation": results["validation"][0], "best_epoch": best_epoch,
-               "epochs_run": len(history), "stopped_early": stopped, "adaptation": adaptation,
-               "selection": f"best validation {'MAE' if regressor else 'macro-F1'}, ties by validation loss; "
-                            "the test split is not used",
+               "epochs_run": len(history), "stopped_early": stopped, "adaptation": adaptation, "swa": swa,
+               "selection": (f"weights averaged over epochs {cfg['swa']}-{len(history)} (stopped on the validation "
+                             "split)" if swa else f"best validation {'MAE' if regressor else 'macro-F1'}, ties by "
+                             "validation loss") + "; the test split is not used",
                "conditions": {role: _conditions(items) for role, items in
                               {"train": train_items, **parts}.items()},
                "config": cfg, "history": history}
@@ -393,6 +413,26 @@ def _target_items(cfg: dict, name: str, pre: dict, fs):
     return items
 
 
+def _augmented(x: torch.Tensor, cfg: dict, g: torch.Generator, prior: PathPrior) -> torch.Tensor:
+    """A training batch with the run's augmentations drawn from ``g``."""
+    if not cfg["augment"]:
+        return x
+    return augment(x, cfg["augment"], g, per_window=cfg["normalize"] == "per_window", prior=prior)
+
+
+def _training_inputs(fit_items, target_items, cfg: dict, prior: PathPrior):
+    """One pass over the training windows as training forwards them (augmented; for coral and dann beside a
+    target batch), seeded apart from every epoch: the batches :class:`WeightAverage`'s batch norm is
+    re-estimated on."""
+    g = torch.Generator().manual_seed(_epoch_seed(cfg["seed"] + 2, 0))
+    loader = DataLoader(fit_items, batch_size=cfg["batch_size"], shuffle=True,
+                        generator=torch.Generator().manual_seed(_epoch_seed(cfg["seed"], 0)))
+    targets = _target_batches(target_items, len(loader), cfg, 0) if cfg["adapt"] in ALIGN else None
+    for x, _ in loader:
+        x = _augmented(x, cfg, g, prior)
+        yield x if targets is None else torch.cat([x, next(targets)[0]])
+
+
 def _target_batches(items, steps: int, cfg: dict, epoch: int):
     """``steps`` random target batches of ``batch_size`` windows (with replacement), seeded by
     ``(seed, epoch)`` as the source shuffling is."""
@@ -427,6 +467,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--augment", nargs="+", choices=(*AUGMENTS, "none"), help="raw input: random nuisances drawn per "
                    "training window (training.augment): path (a random transfer path), noise (white, 10-40 dB SNR), "
                    "polarity (default all three with a signal model on raw windows; none to train without)")
+    p.add_argument("--swa", type=int, metavar="EPOCH", help="keep the mean of the weights of every epoch from EPOCH "
+                   "on (stochastic weight averaging, training.swa), batch norm re-estimated for it, instead of the "
+                   "best epoch's weights")
     p.add_argument("--target", metavar="DIR_OR_URL", help="unlabelled target data (every split; labels never read) for --adapt")
     p.add_argument("--adapt", choices=ADAPT, help="domain adaptation to --target: adabn (target batch-norm "
                    "statistics), coral (Deep CORAL feature alignment) or dann (domain-adversarial)")
@@ -451,7 +494,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, KeyError, FileNotFoundError) as e:
         print(f"train: error: {e}", file=sys.stderr)
         return 2
-    print(f"{metrics['split']} split, best epoch {metrics['best_epoch']} of {metrics['epochs_run']}:\n{summary(metrics)}")
+    kept = (f"weights averaged over epochs {metrics['swa']['from_epoch']}-{metrics['epochs_run']}" if metrics["swa"]
+            else f"best epoch {metrics['best_epoch']} of {metrics['epochs_run']}")
+    print(f"{metrics['split']} split, {kept}:\n{summary(metrics)}")
     return 0
 
 

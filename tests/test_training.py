@@ -85,7 +85,10 @@ def test_end_to_end_well_above_chance(trained, tiny, figures):
     assert m["recording"]["n"] == m["conditions"]["test"]["recordings"] == 6
     assert len(m["history"]) == m["epochs_run"] == 6 and 1 <= m["best_epoch"] <= 6
     best = max(m["history"], key=lambda h: (h["val_macro_f1"], -h["val_loss"]))
-    assert best["epoch"] == m["best_epoch"] and m["validation"]["macro_f1"] == pytest.approx(best["val_macro_f1"])
+    assert best["epoch"] == m["best_epoch"]
+    assert m["swa"] == {"from_epoch": 5, "epochs": 2}  # by default the mean of the weights of epochs 5 and 6 is kept
+    kept = torch.load(out / "model.pt", weights_only=True)
+    assert kept["swa"] == m["swa"] and kept["val_metrics"]["macro_f1"] == pytest.approx(m["validation"]["macro_f1"])
     assert json.loads((out / "metrics.json").read_text())["confusion_matrix"] == m["confusion_matrix"]
     check_confusion(drawn(figures, out / "confusion.png"), m, f"wdcnn, test split of {tiny.name}")
     loss, scores = drawn(figures, out / "curves.png").axes
@@ -200,8 +203,10 @@ def test_swa_keeps_the_mean_of_the_epochs_weights(tiny, tmp_path):
     tr.train(tmp_path / "cut", resume=True, epochs=4, progress=False)
     cut = torch.load(tmp_path / "cut" / "model.pt", weights_only=True)["state_dict"]
     assert all(torch.equal(cut[k], kept[k]) for k in kept)
-    with pytest.raises(ValueError, match="swa: averaging from epoch 5 needs at least that many --epochs"):
-        tr.train(tmp_path / "late", epochs=4, swa=5, **opts)
+    late = tr.train(tmp_path / "late", epochs=1, swa=2, **opts)  # ended before epoch 2: the best epoch's weights
+    assert late["swa"] is None and late["selection"].startswith("best validation macro-F1")
+    with pytest.raises(ValueError, match="swa: the first epoch averaged, or 0 for none; not -1"):
+        tr.train(tmp_path / "negative", epochs=4, swa=-1, **opts)
 
 
 # ------------------------------------------------------------------------------------------------ synthetic data

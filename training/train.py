@@ -13,14 +13,15 @@ numeric indicator columns of each recording (:mod:`training.inputs`).
 
 Domain adaptation (:mod:`training.adapt`): ``--target DATA --adapt adabn|coral|dann`` adapts the model to the
 windows of every split of DATA, whose labels are never read (the model is still selected on the
-source validation split). ``--swa EPOCH`` keeps the mean of the weights of every epoch from EPOCH on
-instead of the best epoch's (:mod:`training.swa`). ``--task regression --target-column COLUMN`` trains a regressor (MSE on the
+source validation split). The run keeps the mean of the weights of every epoch from ``--swa EPOCH`` on
+(default 5; :mod:`training.swa`), or with ``--swa 0`` (or when it ends before) the best epoch's. ``--task regression --target-column COLUMN`` trains a regressor (MSE on the
 standardised target, selected by validation MAE; :mod:`training.regression` for healthy and unsized
 recordings).
 
 Honest by construction: the dataset's splits are by recording (a recording in two splits is refused:
-:class:`LeakageError`); the model is selected (best validation macro-F1, ties by validation loss) and
-stopped early (``--patience`` epochs without improvement) on the validation split only; the test split is
+:class:`LeakageError`); the run is stopped early (``--patience`` epochs without improvement of the
+validation macro-F1, ties by validation loss) and, without weight averaging, its best epoch selected on the
+validation split only; the test split is
 read once, after training, by the same code as ``training.evaluate``. Deterministic for a seed on the
 CPU (shuffling is seeded per epoch, so a resumed run equals an uninterrupted one); CUDA is used when
 present (``--device``), not bit-exact.
@@ -68,6 +69,7 @@ DEFAULTS = {
     "target_column": None, "augment": None, "path_prior": None, "swa": None,
 }
 TASKS = ("classification", "regression")
+SWA_FROM = 5  # default --swa: the mean of the weights from epoch 5 on
 RESUME_MAY_CHANGE = ("epochs", "patience", "device", "workers", "checksums")
 RESUME_STATE = ("config", "history", "best_epoch", "best_score", "best_state", "model", "optimizer")  # last.pt, and "swa"
 
@@ -116,17 +118,17 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         cfg["model"] = cfg["model"] or ("speccnn" if cfg["input"] == "logspec" else "wdcnn")
         if cfg["model"] not in MODELS:
             raise ValueError(f"unknown model {cfg['model']!r} (models: {', '.join(MODELS)})")
-        small = [k for k in ("epochs", "patience", "batch_size", "window") + (("swa",) if cfg["swa"] is not None else ())
-                 if cfg[k] < 1]
+        small = [k for k in ("epochs", "patience", "batch_size", "window") if cfg[k] < 1]
         if small:
             raise ValueError(f"train: {', '.join(small)} must be at least 1")
+        cfg["swa"] = SWA_FROM if cfg["swa"] is None else cfg["swa"]
+        if cfg["swa"] < 0:
+            raise ValueError(f"swa: the first epoch averaged, or 0 for none; not {cfg['swa']}")
         if cfg["augment"] is None:  # by default every augmentation where it applies
             cfg["augment"] = AUGMENTS if _augmentable(cfg) else ()
         cfg["augment"] = list(check_augments(cfg["augment"]))
         cfg["path_prior"] = dataclasses.asdict(PathPrior.from_dict(cfg["path_prior"] or {}))  # stored: resumed as trained
         _check_options(cfg)
-        if cfg["swa"] is not None and cfg["swa"] > cfg["epochs"]:
-            raise ValueError(f"swa: averaging from epoch {cfg['swa']} needs at least that many --epochs, not {cfg['epochs']}")
         cfg["hop"] = cfg["hop"] or max(1, cfg["window"] // 2)
         cfg["columns"] = list(cfg["columns"])
         cfg["band"] = None if cfg["band"] is None else [float(b) for b in cfg["band"]]
@@ -135,7 +137,7 @@ def _config(out: Path, resume: bool, options: dict) -> tuple[dict, dict | None]:
         raise FileNotFoundError(f"{last}: no run to resume")
     state = load_checkpoint(last, "cpu", RESUME_STATE)
     # a run from before an option existed ran with its default
-    cfg = DEFAULTS | {"augment": [], "path_prior": dataclasses.asdict(FIRST_PATH_PRIOR), "swa": None} | state["config"]
+    cfg = DEFAULTS | {"augment": [], "path_prior": dataclasses.asdict(FIRST_PATH_PRIOR), "swa": 0} | state["config"]
     changed = [k for k, v in options.items() if k not in RESUME_MAY_CHANGE and v != cfg[k]]
     if changed:
         raise ValueError(f"--resume: {', '.join(changed)} differ from the run in {out} (only "
@@ -304,7 +306,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
             total, n = total + loss.item() * len(y), n + len(y)
             bar.set_postfix(loss=f"{total / n:.4f}")
         val_loss, val, score_key = validate()
-        if cfg["swa"] is not None and epoch >= cfg["swa"]:
+        if cfg["swa"] and epoch >= cfg["swa"]:
             average.update(model)
         history.append({"epoch": epoch, "train_loss": total / n, "val_loss": val_loss, **val,
                         "seconds": round(time.perf_counter() - t0, 3)})
@@ -469,7 +471,7 @@ def main(argv: list[str] | None = None) -> int:
                    "polarity (default all three with a signal model on raw windows; none to train without)")
     p.add_argument("--swa", type=int, metavar="EPOCH", help="keep the mean of the weights of every epoch from EPOCH "
                    "on (stochastic weight averaging, training.swa), batch norm re-estimated for it, instead of the "
-                   "best epoch's weights")
+                   f"best epoch's weights (default {SWA_FROM}; 0, or a run that ends before EPOCH: the best epoch's)")
     p.add_argument("--target", metavar="DIR_OR_URL", help="unlabelled target data (every split; labels never read) for --adapt")
     p.add_argument("--adapt", choices=ADAPT, help="domain adaptation to --target: adabn (target batch-norm "
                    "statistics), coral (Deep CORAL feature alignment) or dann (domain-adversarial)")

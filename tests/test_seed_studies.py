@@ -82,6 +82,26 @@ def test_extended_race_faults_raise_the_high_frequency_psd(bearing_study):
     assert max(inner_mid) < 1.0 and max(outer_mid) < 3.0
 
 
+@pytest.mark.parametrize("snr_db, inner_max, outer_max", [(30.0, 8.0, 20.0), (20.0, 4.0, 10.0)])
+def test_white_noise_relative_to_each_recording_shrinks_the_high_frequency_rises(bearing_study, snr_db, inner_max,
+                                                                                  outer_max):
+    """docs/validation.md: white noise at 30 / 20 dB below each recording's power (the former manifest
+    option) leaves +4-6 / +1-3 dB of the inner race's rise above 10 kHz and +14-15 / +7-8 dB of the outer
+    race's (17-18 and 28-30 dB clean): the noise grows with the faulty recording's power and buries the
+    floor the fault raised."""
+    rng = np.random.default_rng(0)
+
+    def noisy(r):
+        x = np.asarray(r["accel"])
+        return {**r, "accel": x + rng.standard_normal(len(x)) * np.sqrt(np.mean(x**2) * 10 ** (-snr_db / 10))}
+
+    study = {k: [noisy(r) for r in v] for k, v in bearing_study.items()}
+    for fault, top in (("inner_race_extended", inner_max), ("outer_race_extended", outer_max)):
+        clean, buried = rises(bearing_study, fault, 10e3, 24e3), rises(study, fault, 10e3, 24e3)
+        assert 0.0 < min(buried) and max(buried) < top and max(b - c for b, c in zip(buried, clean)) < -10.0, buried
+    assert min(rises(study, "outer_race_extended", 10e3, 24e3)) > max(rises(study, "inner_race_extended", 10e3, 24e3))
+
+
 def test_envelope_lines_name_the_faulty_race(bearing_study):
     healthy = max(r["ses_bpfo"] for r in bearing_study["healthy"]) + max(r["ses_bpfi"] for r in bearing_study["healthy"])
     for r in bearing_study["outer_race_extended"]:  # BPFO 3.6-4x BPFI measured: the cage's random walk

@@ -6,7 +6,8 @@ For each model (``wdcnn``, ``resnet1d`` on 2048-sample single-channel windows; `
 indicator features): a training step (forward, cross-entropy, backward, Adam) and inference in eval
 mode, on random tensors, for each thread count; the median of timed repeats after a warm-up. Also the
 loader: ``WindowDataset`` (per-window standardisation) through a ``DataLoader`` over a small synthetic
-dataset written to a temporary folder, and in the order domain. On a machine shared with other jobs,
+dataset written to a temporary folder, and in the order domain; and the cost of domain adaptation: a
+wdcnn step with CORAL or DANN (a target batch forwarded beside the source batch) against one without. On a machine shared with other jobs,
 several threads can be far slower than one (OpenMP threads spin for busy cores): compare the rows.
 """
 from __future__ import annotations
@@ -24,6 +25,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
 from datagen.dataset import storage  # noqa: E402
+from training.adapt import DomainDiscriminator, alignment_loss  # noqa: E402
 from training.data import WindowDataset  # noqa: E402
 from training.models import SIGNAL_MODELS, create_model  # noqa: E402
 
@@ -64,6 +66,33 @@ def model_rates(name: str, batch: int, seconds: float) -> tuple[float, float]:
     with torch.no_grad():
         infer = _median_rate(lambda: model(x), batch, seconds)
     return train, infer
+
+
+def adaptation_rates(batch: int, seconds: float) -> dict:
+    """Source windows per second of a wdcnn training step without adaptation and with CORAL or DANN,
+    which forward a target batch of the same size beside the source batch (as ``training.train``)."""
+    rates = {}
+    for method in (None, "coral", "dann"):
+        torch.manual_seed(0)
+        model = create_model("wdcnn", in_channels=1, n_classes=N_CLASSES, input_length=2048)
+        disc = DomainDiscriminator(model.head.in_features) if method == "dann" else None
+        opt = torch.optim.Adam([*model.parameters(), *(disc.parameters() if disc else [])], lr=1e-3)
+        x, t, y = torch.randn(batch, 1, 2048), torch.randn(batch, 1, 2048), torch.randint(0, N_CLASSES, (batch,))
+
+        def step():
+            opt.zero_grad()
+            if method is None:
+                loss = torch.nn.functional.cross_entropy(model(x), y)
+            else:
+                f = model.embed(torch.cat([x, t]))
+                loss = torch.nn.functional.cross_entropy(model.head(f[:batch]), y) + alignment_loss(
+                    method, f[:batch], f[batch:], disc, 0.5)
+            loss.backward()
+            opt.step()
+
+        model.train()
+        rates[method or "none"] = _median_rate(step, batch, seconds)
+    return rates
 
 
 def loader_rate(folder: str, batch: int, seconds: float, order_domain: int | None = None) -> float:
@@ -110,6 +139,9 @@ def main():
             params = sum(p.numel() for p in create_model(name, n_classes=N_CLASSES, **args).parameters())
             print(f"{name:<10} {threads:>7} {train:>10.0f} {infer:>10.0f} {params:>11,}")
     torch.set_num_threads(1)
+    rates = adaptation_rates(a.batch, a.seconds)
+    print("adaptation, wdcnn, one thread, source windows/s: " + ", ".join(
+        f"{k} {v:.0f}" + ("" if k == "none" else f" ({rates['none'] / v:.2f}x the time)") for k, v in rates.items()))
     with tempfile.TemporaryDirectory() as tmp:
         synthetic_dataset(tmp, 4 if a.smoke else 32)
         print(f"loader: WindowDataset + DataLoader, 2048-sample windows, hop 1024, per-window standardisation: "

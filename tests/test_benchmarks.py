@@ -16,6 +16,7 @@ BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
     ("bench_reduction.py", "reduced vs full"),
     ("bench_cms.py", "cms with impulse_response"),
     ("bench_calibrate.py", "PSD fits"),
+    ("bench_step.py", "steps/period (default)"),
 ])
 def test_benchmark_smoke(script, printed, tmp_path):
     root = str(BENCHMARKS.parent)

@@ -1,4 +1,4 @@
-"""The examples in the docstrings run, as scipy.signal's and scikit-fem's do; every public function
+"""The examples in the docstrings of datagen and training run, as scipy.signal's and scikit-fem's do; every public function
 and class of datagen.diagnostics and of its modules' ``__all__``, and datagen.simulate and datagen.default_scenario, has one."""
 import doctest
 import importlib
@@ -9,9 +9,10 @@ import pytest
 
 import datagen
 import datagen.diagnostics
+import training
 from datagen.sim import simulate
 
-MODULES = sorted(m.name for m in pkgutil.walk_packages(datagen.__path__, "datagen."))
+MODULES = sorted(m.name for pkg in (datagen, training) for m in pkgutil.walk_packages(pkg.__path__, f"{pkg.__name__}."))
 
 
 @pytest.mark.parametrize("name", MODULES)

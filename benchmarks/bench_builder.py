@@ -1,6 +1,7 @@
 """Throughput of ``datagen build`` on this machine (figures printed, nothing asserted).
 
-    python benchmarks/bench_builder.py [--bench-total 480] [--small-total 48] [--skip-jobs1-bench] [--smoke]
+    python benchmarks/bench_builder.py [--bench-total 480] [--small-total 48] [--skip-jobs1-bench] [--skip-dask]
+                                       [--smoke]
 
 Every build runs in a fresh Python process (fresh loky workers, as ``datagen build`` would), into a
 temporary folder, after one warm-up build that fills the JIT cache. Prints, for ``manifests/quickstart.yaml``
@@ -9,9 +10,16 @@ temporary folder, after one warm-up build that fills the JIT cache. Prints, for 
 
 * recordings per hour with ``--jobs 1`` (baseline) and ``--jobs 2`` (candidate), and the scaling 1 -> 2 jobs
   (goal >= 1.8x); the goal on 2 cores is >= 20,000 one-second 48 kHz recordings per hour;
-* the peak RSS of each worker (VmHWM of the loky worker processes, read from /proc once the build is done,
-  while the reusable executor keeps them alive; for 1 job the build runs in the parent: its ru_maxrss),
+* the benchmark copy built with ``--backend dask`` on a fresh LocalCluster of 2 single-threaded worker
+  processes (started before the build, its start-up printed apart; the workers' environment without
+  ``MALLOC_TRIM_THRESHOLD_``, see docs/scaling.md), beside loky with 2 jobs, and the scaling from loky's
+  1 job to the cluster's 2 workers (goal >= 1.8x: N workers build N times faster);
+* the peak RSS of each worker (VmHWM of the loky or Dask worker processes, read from /proc once the build is
+  done, while the reusable executor or the cluster keeps them alive; for 1 job the build runs in the parent:
+  its ru_maxrss),
   goal < 1 GB, and flat when the count grows 10x (``--small-total`` vs ``--bench-total``);
+* the CPU seconds per recording (the build process's, from its start, and its workers'), which other
+  processes on the machine skew far less than the wall time;
 * the share of wall time spent outside simulate(): with 1 job, simulate() is wrapped in the build
   process and timed (goal < 5 %); with 2 jobs, 1 - (worker time inside tasks) / (wall x jobs), the idle
   share of the workers (tasks include writing their parts).
@@ -22,6 +30,7 @@ index/card); the process wall (Python start-up and imports, about a second) is p
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import json
 import os
@@ -54,6 +63,15 @@ def _vm_hwm(pid: int) -> int | None:
     return int(m.group(1)) * 1024 if m else None
 
 
+def _cpu_s(pid: int) -> float:
+    """User and system CPU seconds of a process so far (0 if gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _worker_pids() -> list[int]:
     """The loky worker processes under this one (the resource tracker excluded)."""
     try:
@@ -76,8 +94,25 @@ def _worker_pids() -> list[int]:
         return out
 
 
-def child(manifest: str, out: str, jobs: int, instrument: bool) -> dict:
-    """One build in this process; returns its figures."""
+@contextlib.contextmanager
+def _dask_cluster(workers: int):
+    """``(scheduler address, cluster start-up s, the workers' pids)`` of a fresh LocalCluster of ``workers``
+    single-threaded worker processes (fresh workers, as loky's are: they import datagen and load the JIT
+    cache in the build), set up as docs/scaling.md advises: without the MALLOC_TRIM_THRESHOLD_ that
+    distributed's nannies give their workers, which costs a recording 13x the page faults."""
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    t = time.perf_counter()
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}), \
+            LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        yield cluster.scheduler_address, time.perf_counter() - t, lambda: list(client.run(os.getpid).values())
+
+
+def child(manifest: str, out: str, jobs: int, instrument: bool, backend: str = "loky") -> dict:
+    """One build in this process (with ``backend`` dask: on a LocalCluster of ``jobs`` workers); returns its
+    figures."""
     from datagen.dataset import rows, runner
 
     inside = {"s": 0.0, "calls": 0}
@@ -109,14 +144,18 @@ def child(manifest: str, out: str, jobs: int, instrument: bool) -> dict:
         timed(runner.storage, "write_shard", "write_shard (a part: Parquet, zstd, sha256)")
         timed(runner, "join_parts", "join_parts (parts into shards)")
         timed(runner, "_finish", "index and card")
-    t0 = time.perf_counter()
-    summary = runner.build(manifest, out, jobs=jobs, progress=False)
-    wall = time.perf_counter() - t0
-    workers = {pid: _vm_hwm(pid) for pid in _worker_pids()} if jobs > 1 else {}
+    local = (None, 0.0, _worker_pids if jobs > 1 else list)  # loky: the workers are children (none for 1 job)
+    with _dask_cluster(jobs) if backend == "dask" else contextlib.nullcontext(local) as (scheduler, start_s, pids):
+        t0 = time.perf_counter()
+        summary = runner.build(manifest, out, jobs=jobs, backend=backend, scheduler=scheduler, progress=False)
+        wall = time.perf_counter() - t0
+        workers = {pid: _vm_hwm(pid) for pid in pids()}
+        own = resource.getrusage(resource.RUSAGE_SELF)  # the build process (and a LocalCluster's scheduler)
+        cpu = own.ru_utime + own.ru_stime + sum(_cpu_s(pid) for pid in workers)
     size = sum(p.stat().st_size for p in Path(out, "data").glob("*.parquet"))
     return {"wall_s": wall, "samples": summary.samples, "written": summary.written, "errors": summary.errors,
             "task_s": summary.simulate_s, "jobs": jobs, "simulate_s": inside["s"], "simulate_calls": inside["calls"],
-            "parent_peak": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+            "cluster_start_s": start_s, "cpu_s": cpu, "parent_peak": own.ru_maxrss * 1024,
             "worker_peaks": [v for v in workers.values() if v], "bytes": size,
             "shards": len(list(Path(out, "data").glob("*.parquet"))), "parts": parts}
 
@@ -151,11 +190,12 @@ def cap_child(manifest: str, out: str, max_rows: int | None = None) -> dict:
 
 
 @functools.cache  # the smoke run asks for the same builds under several names
-def run(manifest: Path, jobs: int, instrument: bool = False, cap: bool = False, max_rows: int | None = None) -> dict:
+def run(manifest: Path, jobs: int, instrument: bool = False, cap: bool = False, max_rows: int | None = None,
+        backend: str = "loky") -> dict:
     with tempfile.TemporaryDirectory(prefix="bench_builder_") as tmp:
         cmd = [sys.executable, __file__, "--child", json.dumps(
             {"manifest": str(manifest), "out": f"{tmp}/ds", "jobs": jobs, "instrument": instrument, "cap": cap,
-             "max_rows": max_rows})]
+             "max_rows": max_rows, "backend": backend})]
         t = time.perf_counter()
         proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
         process_wall = time.perf_counter() - t
@@ -192,14 +232,19 @@ def worker_peak(r: dict) -> float:
     return max(r["worker_peaks"]) if r["worker_peaks"] else r["parent_peak"]
 
 
+def idle(r: dict) -> float:
+    """The workers' share of the wall time outside their tasks."""
+    return 1 - r["task_s"] / (r["wall_s"] * r["jobs"])
+
+
 def describe(name: str, r: dict) -> str:
     peaks = r["worker_peaks"] or [r["parent_peak"]]
-    busy = r["task_s"] / (r["wall_s"] * r["jobs"])
     outside = (1 - r["simulate_s"] / r["wall_s"]) if r["simulate_calls"] else None
     return (f"  {name:<30} {r['jobs']:>4}  {r['written']:>5}  {r['shards']:>6}  {r['wall_s']:>7.1f}  "
             f"{r['process_wall_s']:>7.1f}  {per_hour(r):>9.0f}  "
-            f"{'/'.join(f'{p / MB:.0f}' for p in peaks):>11}  {1 - busy:>9.1%}  "
-            f"{'-' if outside is None else format(outside, '.1%'):>9}  {r['bytes'] / MB:>7.1f}")
+            f"{'/'.join(f'{p / MB:.0f}' for p in peaks):>11}  {idle(r):>9.1%}  "
+            f"{'-' if outside is None else format(outside, '.1%'):>9}  {r['cpu_s'] / r['written']:>9.3f}  "
+            f"{r['bytes'] / MB:>7.1f}")
 
 
 def main() -> None:
@@ -208,6 +253,7 @@ def main() -> None:
     ap.add_argument("--small-total", type=int, default=48, help="the 10x smaller build for flat memory (default 48)")
     ap.add_argument("--skip-jobs1-bench", action="store_true", help="no 1-job build of the benchmark copy")
     ap.add_argument("--skip-cap", action="store_true", help="no memory figure for a part at the size cap")
+    ap.add_argument("--skip-dask", action="store_true", help="no build of the benchmark copy on a Dask LocalCluster")
     ap.add_argument("--smoke", action="store_true", help="every build of 8 recordings of 0.05 s and a part of 4 "
                     "rows at the cap: a quick run of every measurement, figures meaningless")
     ap.add_argument("--child", help=argparse.SUPPRESS)
@@ -217,7 +263,7 @@ def main() -> None:
         if cfg.get("cap"):
             print(json.dumps(cap_child(cfg["manifest"], cfg["out"], cfg["max_rows"])))
         else:
-            print(json.dumps(child(cfg["manifest"], cfg["out"], cfg["jobs"], cfg["instrument"])))
+            print(json.dumps(child(cfg["manifest"], cfg["out"], cfg["jobs"], cfg["instrument"], cfg["backend"])))
         return
 
     import joblib
@@ -247,12 +293,16 @@ def main() -> None:
         if not a.skip_jobs1_bench:
             rows[f"benchmark[{a.bench_total}], baseline"] = b1 = run(large, 1, instrument=True)
         rows[f"benchmark[{a.bench_total}], candidate"] = b2 = run(large, 2)
+        d2 = None
+        if not a.skip_dask:
+            rows[f"benchmark[{a.bench_total}], dask"] = d2 = run(large, 2, backend="dask")
         rows[f"benchmark[{a.small_total}], candidate"] = s2 = run(small, 2)
         cap = None if a.skip_cap else run(large, 1, cap=True, max_rows=smoke["max_rows"])
 
-    print("baseline = --jobs 1, candidate = --jobs 2; wall = runner.build, process = the whole command")
+    print("baseline = --jobs 1, candidate = --jobs 2, dask = --backend dask on a LocalCluster of 2 single-threaded "
+          "worker processes; wall = runner.build, process = the whole command")
     print(f"  {'build':<30} {'jobs':>4}  {'recs':>5}  {'shards':>6}  {'wall s':>7}  {'process':>7}  "
-          f"{'recs/hour':>9}  {'peak MB/wkr':>11}  {'idle wkrs':>9}  {'outside':>9}  {'MB out':>7}")
+          f"{'recs/hour':>9}  {'peak MB/wkr':>11}  {'idle wkrs':>9}  {'outside':>9}  {'CPU s/rec':>9}  {'MB out':>7}")
     for name, r in rows.items():
         print(describe(name, r))
 
@@ -268,8 +318,18 @@ def main() -> None:
             line(f"{name}: scaling 1 -> 2 jobs", f"{s:.2f}x", ">= 1.8x", s >= 1.8)
             outside = 1 - one["simulate_s"] / one["wall_s"]
             line(f"{name}: wall time outside simulate(), 1 job", f"{outside:.1%}", "< 5 %", outside < 0.05)
-        idle = 1 - two["task_s"] / (two["wall_s"] * two["jobs"])
-        line(f"{name}: workers idle (outside tasks), 2 jobs", f"{idle:.1%}", "< 5 %", idle < 0.05)
+        line(f"{name}: workers idle (outside tasks), 2 jobs", f"{idle(two):.1%}", "< 5 %", idle(two) < 0.05)
+    if d2 is not None:
+        name = f"benchmark[{a.bench_total}]"
+        r = per_hour(d2) / per_hour(b2)
+        line(f"{name}: dask, 2 workers vs loky, 2 jobs", f"{r:.2f}x", "~1x (>= 0.95x)", r >= 0.95)
+        c = (d2["cpu_s"] / d2["written"]) / (b2["cpu_s"] / b2["written"])
+        line(f"{name}: CPU per recording, dask vs loky, 2 jobs", f"{c:.2f}x", "~1x (<= 1.05x)", c <= 1.05)
+        if b1 is not None:
+            s = per_hour(d2) / per_hour(b1)
+            line(f"{name}: scaling loky 1 job -> dask 2 workers", f"{s:.2f}x", ">= 1.8x", s >= 1.8)
+        line(f"{name}: dask workers idle (outside tasks)", f"{idle(d2):.1%}", "< 5 %", idle(d2) < 0.05)
+        print(f"    (the LocalCluster started in {d2['cluster_start_s']:.1f} s, before the build and not in its wall)")
     peak_large, peak_small = worker_peak(b2), worker_peak(s2)
     line(f"peak RSS per worker, benchmark[{a.bench_total}], 2 jobs", f"{peak_large / MB:.0f} MB", "< 1 GB",
          peak_large < GB)

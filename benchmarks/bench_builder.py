@@ -103,8 +103,10 @@ def _dask_cluster(workers: int):
     import dask
     from dask.distributed import Client, LocalCluster
 
+    from datagen.dataset.runner import DASK_WORKER_CONFIG
+
     t = time.perf_counter()
-    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}), \
+    with dask.config.set(DASK_WORKER_CONFIG), \
             LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:
         yield cluster.scheduler_address, time.perf_counter() - t, lambda: list(client.run(os.getpid).values())

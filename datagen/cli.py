@@ -111,7 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="exit codes: 0 built, 1 a build failure (--fail-fast), 2 invalid manifest or arguments (an --out "
         "that is a file, or holds anything but this manifest's unfinished build without --overwrite).\n\n"
         "examples:\n  datagen build manifests/quickstart.yaml\n"
-        "  datagen build manifests/benchmark.yaml --jobs 8 --out s3://bucket/bench  (needs the s3 extra)\n"
+        "  datagen build manifests/benchmark.yaml --jobs 8 --out s3://bucket/bench  (pyarrow's S3 filesystem)\n"
         "  datagen build manifests/benchmark.yaml --backend dask --scheduler tcp://10.0.0.5:8786",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     build.add_argument("manifest", metavar="MANIFEST")
@@ -119,7 +119,8 @@ def build_parser() -> argparse.ArgumentParser:
     build.add_argument("--jobs", type=_positive_int, metavar="N", help="parallel jobs (default: all cores)")
     build.add_argument("--backend", choices=("loky", "dask"), default="loky",
                        help="joblib backend: local processes (loky) or a Dask cluster (default: %(default)s)")
-    build.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, e.g. tcp://HOST:8786")
+    build.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, e.g. tcp://HOST:8786 (default "
+                       "with --backend dask: a local cluster of --jobs single-threaded workers)")
     build.add_argument("--overwrite", action="store_true", help="replace an existing output")
     build.add_argument("--fail-fast", action="store_true", help="stop at the first failed sample")
     build.add_argument("--quiet", action="store_true", help="no progress bar")

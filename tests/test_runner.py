@@ -107,6 +107,20 @@ def test_dask_cluster_gives_the_same_bytes(capsys, tmp_path, reference):
     assert_same_files(tmp_path / "dask", reference)
 
 
+def test_dask_without_a_scheduler_starts_single_threaded_workers_without_the_malloc_trim_threshold():
+    """``--backend dask`` alone: ``--jobs`` local worker processes of one thread each (the compiled loop holds
+    the GIL), started without the nannies' MALLOC_TRIM_THRESHOLD_ (docs/scaling.md); closed afterwards."""
+    require("dask.distributed")
+    code = ("import json, os\nfrom datagen.dataset import runner\nwith runner._backend('dask', None, 2) as pool:\n"
+            "    threads = [w['nthreads'] for w in pool.client.scheduler_info()['workers'].values()]\n"
+            "    trim = list(pool.client.run(lambda: os.environ.get('MALLOC_TRIM_THRESHOLD_')).values())\n"
+            "print(json.dumps([threads, trim, pool.cluster.status.name]))")
+    env = {k: v for k, v in os.environ.items() if k != "MALLOC_TRIM_THRESHOLD_"}  # as a fresh `datagen build` starts
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads(done.stdout.splitlines()[-1]) == [[1, 1], [None, None], "closed"]
+
+
 def test_a_dask_worker_too_small_for_a_task_is_refused_before_anything_is_written(capsys, tmp_path):
     """The memory check on a Dask cluster: a task gets its worker's memory limit over the worker's threads.
     One worker of 800 MiB with two threads leaves 400 MiB a task, below the model alone

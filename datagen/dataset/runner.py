@@ -223,7 +223,7 @@ def build(manifest_path: str, out: str | None = None, jobs: int | None = None, b
     specs = plan(manifest)
     shards = shards_for(manifest, specs)
     n_jobs = jobs or joblib.cpu_count()
-    with _backend(backend, scheduler) as pool:
+    with _backend(backend, scheduler, n_jobs) as pool:
         check_memory(manifest, shards, *pool.memory(n_jobs))
         _prepare_output(out, digest, overwrite)
         storage.write_text(f"{out}/{storage.BUILD_MANIFEST}", os.path.abspath(manifest_path))
@@ -374,19 +374,31 @@ def _finish(out, manifest, digest, shards, summaries) -> None:
     storage.remove_tree(f"{out}/.build")
 
 
-class _backend:
-    """joblib backend context: processes on this machine, or a Dask cluster at ``scheduler``."""
+# distributed's nannies give their workers MALLOC_TRIM_THRESHOLD_=65536, which costs a recording 13x the
+# page faults (docs/scaling.md); None leaves it unset
+DASK_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 
-    def __init__(self, name: str, scheduler: str | None):
+
+class _backend:
+    """joblib backend context: processes on this machine, or a Dask cluster at ``scheduler``; without one,
+    a local cluster of ``n_jobs`` single-threaded worker processes (the compiled loop holds the GIL)."""
+
+    def __init__(self, name: str, scheduler: str | None, n_jobs: int = 1):
         if name not in ("loky", "dask"):
             raise BuildError(f"--backend: {name!r} is not loky or dask")
-        self.name, self.scheduler, self.client, self.config = name, scheduler, None, None
+        self.name, self.scheduler, self.n_jobs = name, scheduler, n_jobs
+        self.client = self.cluster = self.config = None
 
     def __enter__(self):
         if self.name == "dask":
-            from dask.distributed import Client
+            import dask
+            from dask.distributed import Client, LocalCluster
 
-            self.client = Client(self.scheduler) if self.scheduler else Client(processes=True)
+            if self.scheduler is None:
+                with dask.config.set(DASK_WORKER_CONFIG):
+                    self.cluster = LocalCluster(n_workers=self.n_jobs, threads_per_worker=1, processes=True,
+                                                dashboard_address=None)
+            self.client = Client(self.scheduler or self.cluster)
             self.config = joblib.parallel_config(backend="dask")
             self.config.__enter__()
         return self
@@ -405,6 +417,8 @@ class _backend:
             self.config.__exit__(*exc)
         if self.client is not None:
             self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
         return False
 
 

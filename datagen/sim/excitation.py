@@ -219,7 +219,7 @@ def excitation(machine: Machine, model, sense: dict[str, float], load_nm: float,
             cols.append(v)
             names.append(f"{prefix}.{dof}")
     if processes:
-        background = OnClock(processes[0] if len(processes) == 1 else Stacked(processes), BACKGROUND_CLOCK, t0)
+        background = OnClock(Stacked(processes), BACKGROUND_CLOCK, t0)
     B = np.column_stack(cols) if cols else np.zeros((len(model.dofs), 0))
     return Excitation(B, names, terms, background, n_det)
 

@@ -199,6 +199,10 @@ def test_swa_keeps_the_mean_of_the_epochs_weights(tiny, tmp_path):
     means = [conv(x).mean(dim=(0, 2)) for x in tr._training_inputs(items, None, cfg, tr.PathPrior())]
     torch.testing.assert_close(kept["features.1.running_mean"], torch.stack(means).mean(0).detach(), rtol=1e-4, atol=1e-5)
     assert not torch.allclose(kept["features.1.running_mean"], sum(s["features.1.running_mean"] for s in states) / 3)
+    # a last window alone (33 windows in batches of 32) is left out: batch norm cannot take its statistics
+    odd = torch.utils.data.Subset(items, range(33))
+    assert [len(x) for x in tr._training_inputs(odd, None, cfg, tr.PathPrior())] == [32]
+    tr.batch_norm_statistics(model, tr._training_inputs(odd, None, cfg, tr.PathPrior()), "cpu")
     tr.train(tmp_path / "cut", epochs=3, swa=2, **opts)
     tr.train(tmp_path / "cut", resume=True, epochs=4, progress=False)
     cut = torch.load(tmp_path / "cut" / "model.pt", weights_only=True)["state_dict"]

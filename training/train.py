@@ -283,9 +283,7 @@ def train(out, *, resume: bool = False, progress: bool = True, **options) -> dic
             stopped = True
             break
         t0 = time.perf_counter()
-        loader = DataLoader(fit_items, batch_size=cfg["batch_size"], shuffle=True, num_workers=cfg["workers"],
-                            generator=torch.Generator().manual_seed(_epoch_seed(cfg["seed"], epoch)),
-                            drop_last=len(fit_items) > cfg["batch_size"])
+        loader = _epoch_loader(fit_items, cfg, epoch, cfg["workers"])
         targets = _target_batches(target_items, len(loader), cfg, epoch) if cfg["adapt"] in ALIGN else None
         nuisance = torch.Generator().manual_seed(_epoch_seed(cfg["seed"] + 2, epoch))
         model.train()
@@ -422,13 +420,20 @@ def _augmented(x: torch.Tensor, cfg: dict, g: torch.Generator, prior: PathPrior)
     return augment(x, cfg["augment"], g, per_window=cfg["normalize"] == "per_window", prior=prior)
 
 
+def _epoch_loader(fit_items, cfg: dict, epoch: int, workers: int = 0) -> DataLoader:
+    """The shuffled training batches of ``epoch``; a last partial batch is dropped (one window alone
+    cannot give batch norm its statistics) unless it is the only one."""
+    return DataLoader(fit_items, batch_size=cfg["batch_size"], shuffle=True, num_workers=workers,
+                      generator=torch.Generator().manual_seed(_epoch_seed(cfg["seed"], epoch)),
+                      drop_last=len(fit_items) > cfg["batch_size"])
+
+
 def _training_inputs(fit_items, target_items, cfg: dict, prior: PathPrior):
     """One pass over the training windows as training forwards them (augmented; for coral and dann beside a
     target batch), seeded apart from every epoch: the batches :class:`WeightAverage`'s batch norm is
     re-estimated on."""
     g = torch.Generator().manual_seed(_epoch_seed(cfg["seed"] + 2, 0))
-    loader = DataLoader(fit_items, batch_size=cfg["batch_size"], shuffle=True,
-                        generator=torch.Generator().manual_seed(_epoch_seed(cfg["seed"], 0)))
+    loader = _epoch_loader(fit_items, cfg, 0)
     targets = _target_batches(target_items, len(loader), cfg, 0) if cfg["adapt"] in ALIGN else None
     for x, _ in loader:
         x = _augmented(x, cfg, g, prior)

@@ -6,8 +6,8 @@ The simulator chooses its internal step from the model: ``Settings.steps_per_per
 steps per period of the linearised model's highest mode, rounded up to an integer number of steps per
 output sample (``datagen.sim.simulate.oversampling``), with steps through a spall's steep parts refined.
 For each preset with a localized outer-race spall on its first bearing, at its own output rate, the
-same recording (seed, draws and kinematics do not depend on the step) is simulated with 5, 10, 20 and
-40 steps per period. Printed per step: the internal rate, the CPU time of ``simulate()``, and against
+same recording (seed, draws and kinematics do not depend on the step) is simulated with 5, 8, 10, 20
+and 40 steps per period. Printed per step: the internal rate, the CPU time of ``simulate()``, and against
 the finest step the relative rms difference of the output signal and the change of the
 squared-envelope line at BPFO and at 2 BPFO (demodulated around the bearing's pedestal resonance, as
 ``tests/test_integrator.py``'s step-halving test does, whose bound on the default step is 1 %). The
@@ -31,7 +31,7 @@ from datagen.machines.load import load_machine  # noqa: E402
 from datagen.sim.simulate import Settings, default_scenario, simulate  # noqa: E402
 
 PRESETS = ("bearing_rig", "mfpt_rig", "uestc_rig", "unsw_spur_gearbox")
-STEPS_PER_PERIOD = (5.0, 10.0, 20.0, 40.0)
+STEPS_PER_PERIOD = (5.0, 8.0, 10.0, 20.0, 40.0)
 
 
 def bpfo_lines(rec, machine, scenario) -> np.ndarray:

@@ -102,12 +102,35 @@ def _response(path, fs, freqs, n=2**16, cross=0.0):
     return np.array(out)
 
 
-@pytest.mark.parametrize("f, zeta, relative", [(3000.0, 0.05, True), (40e3, 0.3, True), (25e3, 0.02, False)])
-def test_biquad_is_scipys_bilinear_transform(f, zeta, relative):
+NUMERATORS = {"relative": lambda w, zeta: [1.0, 0.0, 0.0], "absolute": lambda w, zeta: [0.0, 2 * zeta * w, w * w],
+              "compliance": lambda w, zeta: [0.0, 0.0, 1.0]}
+
+
+@pytest.mark.parametrize("kind", NUMERATORS)
+@pytest.mark.parametrize("f, zeta", [(3000.0, 0.05), (19.2e3, 0.05), (19.2e3, 0.3), (40e3, 0.02)])
+def test_biquad_matches_the_analog_oscillator(kind, f, zeta):
+    """Against the analog response (:func:`scipy.signal.freqs`) up to fs / 8: the gain below 0.3 f within
+    1e-4 and the response within 0.4 % of its peak for modes to fs / 10 of zeta 0.05 (2e-3 and 1 % at
+    fs / 5, 2e-3 and 5 % at zeta 0.3), exact poles; scipy's bilinear transform pre-warped at f, the biquad before, is
+    7 % low below a relative mode at fs / 10 (the negative control)."""
     fs = 192e3
-    w = 2 * fs * np.tan(np.pi * f / fs)
-    b, a = signal.bilinear([1.0, 0.0, 0.0] if relative else [2 * zeta * w, w * w], [1.0, 2 * zeta * w, w * w], fs)
-    assert np.allclose(_biquad(f, zeta, fs, "relative" if relative else "absolute"), np.concatenate([b, a]) / a[0], rtol=1e-12, atol=1e-14)
+    w = 2 * np.pi * f
+    freqs = np.linspace(20.0, fs / 8, 2000)
+    analog = signal.freqs(NUMERATORS[kind](w, zeta), [1.0, 2 * zeta * w, w * w], 2 * np.pi * freqs)[1]
+    sos = _biquad(f, zeta, fs, kind)
+    digital = signal.freqz(sos[:3], sos[3:], freqs, fs=fs)[1]
+    below = freqs < 0.3 * f
+    near = f <= fs / 10 and zeta <= 0.05
+    assert np.max(np.abs(np.abs(digital[below] / analog[below]) - 1)) < (1e-4 if near else 2e-3)
+    assert np.max(np.abs(digital - analog)) < (0.004 if near else 0.01 if zeta <= 0.05 else 0.05) * np.abs(analog).max()
+    poles = np.roots(sos[3:])
+    s_poles = w * (-zeta + np.array([1, -1]) * np.emath.sqrt(zeta**2 - 1))
+    assert np.allclose(np.sort_complex(poles), np.sort_complex(np.exp(s_poles / fs)), rtol=1e-12)
+    if kind == "relative" and f == 19.2e3 and zeta == 0.05:
+        wp = 2 * fs * np.tan(np.pi * f / fs)
+        b, a = signal.bilinear(NUMERATORS[kind](wp, zeta), [1.0, 2 * zeta * wp, wp * wp], fs)
+        old = signal.freqz(b, a, freqs, fs=fs)[1]
+        assert np.abs(old[below] / analog[below]).min() < 0.94
 
 
 def test_path_mode_closed_form():
@@ -134,7 +157,7 @@ def test_fixed_path_modes_closed_form_and_the_draws_untouched():
     freqs = np.array([100.0, 2000.0, 4000.0, 6000.0, 20000.0])
     h = 1 + sum(m.participation * -(freqs / m.frequency) ** 2
                 / (1 - (freqs / m.frequency) ** 2 + 2j * m.damping_ratio * freqs / m.frequency) for m in fixed)
-    assert np.allclose(_response(path, fs, freqs), np.abs(h), rtol=0.02)  # 1.5 % at the antiresonance (warping)
+    assert np.allclose(_response(path, fs, freqs), np.abs(h), rtol=2e-3)
     x = np.sin(2 * np.pi * 2000.0 * np.arange(2**14) / fs)
     fresh = PathFilter(Sensor("de.pedestal", path=TransferPath(modes=fixed)), fs, np.random.default_rng(0))
     assert np.max(np.abs(fresh(np.zeros_like(x), x))) == 0.0
@@ -153,9 +176,7 @@ def test_mount_resonance_closed_form():
     freqs = np.array([500.0, 8000.0, 20000.0])
     r = freqs / f_m
     expected = np.abs((1 + 2j * zeta * r) / (1 - r**2 + 2j * zeta * r))
-    got = _response(path, fs, freqs)
-    assert np.allclose(got[:2], expected[:2], rtol=0.01)
-    assert got[2] == pytest.approx(expected[2], rel=0.1)  # the bilinear transform's warping far above the mode
+    assert np.allclose(_response(path, fs, freqs), expected, rtol=2e-3)
 
 
 def test_path_draws_per_recording_and_keeps_the_rigid_transmission():
@@ -217,8 +238,7 @@ def _housing_path(**kw):
 
 def test_housing_mode_is_a_modal_accelerance():
     """Driven by ``F''`` of a force ``F = sin(w t)``: ``|A(i w)| = w^2 / (m |w_k^2 - w^2 + 2 i zeta w w_k|)``,
-    ``1 / m`` far above the mode and ``1 / (2 zeta m)`` at it; the bilinear filter has the analog one's
-    response at the warped ``w_a = 2 fs tan(w / (2 fs))`` (1.9 % at 15 kHz, nothing at the mode)."""
+    ``1 / m`` far above the mode and ``1 / (2 zeta m)`` at it."""
     fs, f_k, zeta, m_k = 192e3, 2000.0, 0.04, 3.0
     path = _housing_path(n_modes=1, f_min=f_k, f_max=f_k, modal_mass=m_k, mass_spread=0.0, damping_ratio=zeta,
                          damping_spread=0.0)
@@ -230,8 +250,7 @@ def test_housing_mode_is_a_modal_accelerance():
         y = path(0 * t, 0 * t, force_dd, 0 * t)[n // 2:]
         basis = np.column_stack([np.sin(w * t), np.cos(w * t)])[n // 2:]
         got = np.hypot(*np.linalg.lstsq(basis, y, rcond=None)[0])
-        wa = 2 * fs * np.tan(w / (2 * fs))
-        assert got == pytest.approx(w**2 / (m_k * abs(wk**2 - wa**2 + 2j * zeta * wa * wk)), rel=1e-3)
+        assert got == pytest.approx(w**2 / (m_k * abs(wk**2 - w**2 + 2j * zeta * w * wk)), rel=1e-3)
     path.housing.zi[:] = 0.0
     assert np.array_equal(path(t, t), t)  # without the support force the housing is silent
 

@@ -63,7 +63,7 @@ def path_gain(f, modes):
     -----
     :math:`R_k` is the motion of a base-excited oscillator relative to its base per unit of base
     acceleration, as :class:`~datagen.sim.sensors.PathFilter` adds it (continuous time; the
-    simulator's bilinear biquads are pre-warped at each mode, so they agree near it).
+    simulator's biquads match it below and at each mode, to 0.4 % of its peak response).
 
     Examples
     --------

@@ -2,6 +2,7 @@
 accelerometer and converter, tacho pulses, background noise."""
 from __future__ import annotations
 
+import cmath
 import math
 from typing import NamedTuple
 
@@ -88,8 +89,8 @@ class PathFilter:
     Modes are drawn per recording from the sensor's :class:`~datagen.machines.schema.TransferPath`
     ranges with ``rng``, below ``0.45 fs``. The path's fixed ``modes``
     (:class:`~datagen.machines.schema.PathMode`, e.g. fitted by ``datagen calibrate``) follow, each
-    along the sensor axis (``b_k = 0``) with its own participation. Each biquad is the bilinear transform pre-warped at its own
-    frequency. The path is taken as light: it does not load the node (no reaction on the model)."""
+    along the sensor axis (``b_k = 0``) with its own participation. Each biquad has its mode's exact
+    poles and matches the analog response below it (:func:`_biquad`). The path is taken as light: it does not load the node (no reaction on the model)."""
 
     def __init__(self, sensor, fs: float, rng: np.random.Generator):
         path, housing = sensor.path, sensor.path.housing
@@ -190,18 +191,33 @@ def _parallel_modes(sos, gx, gc, x, cross, zi):
 
 
 def _biquad(f: float, zeta: float, fs: float, kind: str = "absolute") -> np.ndarray:
-    """One biquad (sos row), bilinear, pre-warped at ``f``, of an oscillator of denominator
-    ``s^2 + 2 zeta w s + w^2``: a base-excited one's ``absolute`` motion (numerator ``2 zeta w s + w^2``)
-    or its motion ``relative`` to the base (``s^2``), or a force-driven one's ``compliance`` (``1``).
-    In closed form: ``s = k (z - 1) / (z + 1)``, ``k = 2 fs``, into
-    ``(b0 s^2 + b1 s + b2) / (s^2 + a1 s + a2)`` (as :func:`scipy.signal.bilinear`, 100x faster)."""
-    w = 2 * fs * math.tan(math.pi * f / fs)
-    k = 2 * fs
-    b0, b1, b2 = {"absolute": (0.0, 2 * zeta * w, w * w), "relative": (1.0, 0.0, 0.0), "compliance": (0.0, 0.0, 1.0)}[kind]
-    a1, a2 = 2 * zeta * w, w * w
-    sos = np.array([b0 * k * k + b1 * k + b2, 2 * (b2 - b0 * k * k), b0 * k * k - b1 * k + b2,
-                    k * k + a1 * k + a2, 2 * (a2 - k * k), k * k - a1 * k + a2])
-    return sos / sos[3]
+    """One biquad (sos row) at the rate ``fs`` of an oscillator of denominator ``s^2 + 2 zeta w s + w^2``
+    (``w = 2 pi f``): a base-excited one's ``absolute`` motion (numerator ``2 zeta w s + w^2``) or its
+    motion ``relative`` to the base (``s^2``), or a force-driven one's ``compliance`` (``1``).
+
+    The poles are exact, ``z = exp(s T)`` (matched z-transform); the numerator matches the analog
+    response where the machine's signal lies, below the mode: ``relative``, its double zero at
+    ``z = 1`` scaled to the low-frequency asymptote ``s^2 / w^2``; ``absolute`` and ``compliance``, the
+    gain at DC and the complex response at ``f`` (three real conditions, in closed form). For a mode at
+    ``fs / 10`` (``zeta = 0.05``) the gain is within 1e-4 of the analog one below ``0.3 f``, and the
+    response within 0.4 % of its peak up to ``fs / 8``. The bilinear transform pre-warped at ``f`` is
+    exact at ``f`` only: it compresses the frequency axis, and a path mode's share below it, which
+    falls as ``(f_signal / f)^2``, comes out 7 % low for a mode at ``fs / 10``.
+    """
+    w, T = 2 * math.pi * f, 1.0 / fs
+    root = cmath.sqrt(zeta * zeta - 1.0)
+    p1, p2 = cmath.exp(w * (-zeta + root) * T), cmath.exp(w * (-zeta - root) * T)
+    a = np.array([1.0, -(p1 + p2).real, (p1 * p2).real])
+    if kind == "relative":
+        b = np.array([1.0, -2.0, 1.0]) * a.sum() / (w * T) ** 2
+    else:
+        dc, at_f = {"absolute": (1.0, 1.0 + 1.0 / (2j * zeta)), "compliance": (1.0 / w**2, 1.0 / (2j * zeta * w**2))}[kind]
+        c = cmath.exp(-1j * w * T)  # b0 + b1 + b2 = dc A(1), b0 + b1 c + b2 c^2 = at_f A(c)
+        q = (dc * a.sum() - at_f * (a[0] + a[1] * c + a[2] * c * c)) / (1.0 - c)  # = b1 + b2 (1 + c)
+        b2 = q.imag / c.imag
+        b1 = q.real - b2 * (1.0 + c.real)
+        b = np.array([dc * a.sum() - b1 - b2, b1, b2])
+    return np.concatenate([b, a])
 
 
 def acquire(y: np.ndarray, sensor, fs: float, rng: np.random.Generator) -> np.ndarray:

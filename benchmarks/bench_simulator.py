@@ -9,13 +9,17 @@ one core), end to end including set-up and decimation, for the default machine a
 (without its realism: background, race surfaces, healthy-machine forces, transfer path) in the same run; the step's flop count and the
 fraction of this core's measured peak (single-threaded DGEMM); the ratio to scipy's solve_ivp on the
 same model at matched accuracy (both against a tight-tolerance reference on a short segment); and the
-peak memory of a 60 s recording. With ``--baseline REV``: the loop's and the end-to-end figures of
+peak memory of a 60 s recording; and the named inputs of the compiled loop (its arrays grouped in
+named tuples) against the same loop taking every array as an argument of its own, the calling
+convention before them, on the same recordings in the same run. With ``--baseline REV``: the loop's and the end-to-end figures of
 the git revision (or checkout) REV, the baseline, and of this tree, the candidate, in fresh processes
 taking turns, the best of ``--rounds`` each, and their ratios.
 """
 from __future__ import annotations
 
 import argparse
+import ast
+import inspect
 import json
 import os
 import resource
@@ -24,6 +28,7 @@ import sys
 import tempfile
 import time
 
+import numba
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -80,15 +85,16 @@ def peak_gflops() -> float:
     return 2 * 1500**3 / dt / 1e9
 
 
-def timed_simulate(machine, scenario, duration, seed=0, settings=Settings()):
-    """simulate() with the compiled loop's own time measured: (recording, loop CPU s, steps, wall s, CPU s)."""
+def timed_simulate(machine, scenario, duration, seed=0, settings=Settings(), kernel=integrate.run_block):
+    """simulate() with the compiled loop (``kernel``, by default ``run_block``) and its own time
+    measured: (recording, loop CPU s, steps, wall s, CPU s)."""
     import datagen.sim.simulate as simmod
 
     calls = []
 
     def timed(*args):
         t = time.thread_time()  # CPU time: the machine may be shared
-        out = integrate.run_block(*args)
+        out = kernel(*args)
         calls.append(time.thread_time() - t)
         return out
 
@@ -139,6 +145,60 @@ def kernel_speed(duration: float, cases=CASES + IDEALISED) -> None:
               f"{f['flops']} flop/step = {f['flops'] / us / 1e3:.2f} GFLOP/s")
     peak = peak_gflops()
     print(f"single-core DGEMM peak here: {peak:.1f} GFLOP/s -> the loop runs at {f['flops'] / us / 1e3 / peak:.1%} of it")
+
+
+def positional_kernel():
+    """``run_block`` rewritten to take each field of its named-tuple inputs (``md``, ``fm``, ``inp``,
+    ``st``) as an argument of its own, ``md.E_re`` becoming ``md_E_re``: the loop's calling convention
+    before the named inputs (52 positional arrays), the same body compiled with the same options.
+    Returned behind ``run_block``'s signature (the named tuples are unpacked at the call)."""
+    groups = {"md": integrate.Modal, "fm": integrate.ForceModel, "inp": integrate.Inputs, "st": integrate.State}
+
+    class Flatten(ast.NodeTransformer):
+        def visit_Attribute(self, node):
+            self.generic_visit(node)
+            if isinstance(node.value, ast.Name) and node.value.id in groups:
+                return ast.copy_location(ast.Name(f"{node.value.id}_{node.attr}", node.ctx), node)
+            return node
+
+    tree = ast.parse(inspect.getsource(integrate.run_block.py_func))
+    fn = Flatten().visit(tree).body[0]
+    fn.decorator_list = []
+    fn.args.args = [b for a in fn.args.args
+                    for b in ([ast.arg(f"{a.arg}_{f}") for f in groups[a.arg]._fields] if a.arg in groups else [a])]
+    namespace = dict(vars(integrate))
+    exec(compile(ast.fix_missing_locations(tree), "<run_block, positional>", "exec"), namespace)
+    options = {k: v for k, v in integrate.run_block.targetoptions.items() if k != "nopython"}
+    flat = numba.njit(**options)(namespace[fn.name])
+
+    def kernel(md, fm, inp, st, *rest):
+        return flat(*md, *fm, *inp, *st, *rest)
+    return kernel
+
+
+def named_inputs(duration: float, rounds: int, cases=CASES[:2] + RIG[:1]) -> None:
+    """The loop with named inputs against its positional twin (:func:`positional_kernel`) on the same
+    recordings, taking turns, the best of ``rounds`` each. The two recordings must agree to 1e-9 of
+    their rms; they are not bit-identical: under ``fastmath`` LLVM may order the sums differently
+    (1e-13 measured)."""
+    positional = positional_kernel()
+    for label, name, overrides, fault in cases:
+        m = load_machine(name, overrides)
+        sc = default_scenario(m, fault)
+        best = {}
+        for kernel in (integrate.run_block, positional):
+            timed_simulate(m, sc, 0.02, kernel=kernel)  # compile / load the cache
+        for _ in range(rounds):
+            for key, kernel in (("named", integrate.run_block), ("positional", positional)):
+                rec, loop, steps, _, _ = timed_simulate(m, sc, duration, kernel=kernel)
+                best[key] = min(best.get(key, (np.inf,)), (loop, steps, rec), key=lambda b: b[0])
+        (named, steps, a), (flat, _, b) = best["named"], best["positional"]
+        gap = max(np.max(np.abs(a.accel[k] - b.accel[k])) / np.std(a.accel[k]) for k in a.accel)
+        if not gap < 1e-9:
+            raise AssertionError(f"{label} {fault}: the positional loop's recording is {gap:.2g} rms off the named one's")
+        print(f"named inputs, {label} {fault}: {named / steps * 1e6:.3f} us/step against {flat / steps * 1e6:.3f} "
+              f"with every array an argument of its own ({flat / named:.3f}x; best of {rounds}; recordings "
+              f"{gap:.1g} rms apart)")
 
 
 def compare(baseline: str, duration: float, rounds: int) -> None:
@@ -235,9 +295,11 @@ def main():
         kernel_speed(0.02)
         compare(os.path.dirname(HERE), 0.02, 1)
         reference_ratio(0.002, (1e-5,))
+        named_inputs(0.02, 1, CASES[:1])
         return
     jit_warmup()
     kernel_speed(a.duration)
+    named_inputs(a.duration, a.rounds)
     if not a.skip_reference:
         reference_ratio()
     if not a.skip_memory:

@@ -179,8 +179,7 @@ def positional_kernel():
 def named_inputs(duration: float, rounds: int, cases=CASES[:2] + RIG[:1]) -> None:
     """The loop with named inputs against its positional twin (:func:`positional_kernel`) on the same
     recordings, taking turns, the best of ``rounds`` each. The two recordings must agree to 1e-9 of
-    their rms; they are not bit-identical: under ``fastmath`` LLVM may order the sums differently
-    (1e-13 measured)."""
+    their rms: under ``fastmath`` LLVM may order sums differently in the two builds (identical today)."""
     positional = positional_kernel()
     for label, name, overrides, fault in cases:
         m = load_machine(name, overrides)

@@ -304,9 +304,12 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                         continue
                     io, jn, fo, fn = 0, 0, 0.0, 0.0
                     if smax + dmax > 0.0:  # race surfaces under the ball: outer fixed, inner turning with the ring
-                        a = turn_o + fm.ball_off[b, j] * inv_two_pi
+                        # the ball's angle in turns once: written into both sums, fast-math let LLVM factor 1/2pi
+                        # out of each (one more multiply per ball, spills; 1.5-3 % of the step)
+                        ball_turn = fm.ball_off[b, j] * inv_two_pi
+                        a = turn_o + ball_turn
                         xo = (a - np.floor(a)) * n_sf
-                        a = turn_i + fm.ball_off[b, j] * inv_two_pi
+                        a = turn_i + ball_turn
                         xn = (a - np.floor(a)) * n_sf
                         io = min(int(xo), n_sf - 1)
                         jn = min(int(xn), n_sf - 1)

@@ -150,7 +150,7 @@ def kernel_speed(duration: float, cases=CASES + IDEALISED) -> None:
 def positional_kernel():
     """``run_block`` rewritten to take each field of its named-tuple inputs (``md``, ``fm``, ``inp``,
     ``st``) as an argument of its own, ``md.E_re`` becoming ``md_E_re``: the loop's calling convention
-    before the named inputs (52 positional arrays), the same body compiled with the same options.
+    before the named inputs (one positional argument per array), the same body compiled with the same options.
     Returned behind ``run_block``'s signature (the named tuples are unpacked at the call)."""
     groups = {"md": integrate.Modal, "fm": integrate.ForceModel, "inp": integrate.Inputs, "st": integrate.State}
 

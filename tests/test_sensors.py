@@ -106,31 +106,48 @@ NUMERATORS = {"relative": lambda w, zeta: [1.0, 0.0, 0.0], "absolute": lambda w,
               "compliance": lambda w, zeta: [0.0, 0.0, 1.0]}
 
 
-@pytest.mark.parametrize("kind", NUMERATORS)
-@pytest.mark.parametrize("f, zeta", [(3000.0, 0.05), (19.2e3, 0.05), (19.2e3, 0.3), (40e3, 0.02)])
-def test_biquad_matches_the_analog_oscillator(kind, f, zeta):
-    """Against the analog response (:func:`scipy.signal.freqs`) up to fs / 8: the gain below 0.3 f within
-    1e-4 and the response within 0.4 % of its peak for modes to fs / 10 of zeta 0.05 (2e-3 and 1 % at
-    fs / 5, 2e-3 and 5 % at zeta 0.3), exact poles; scipy's bilinear transform pre-warped at f, the biquad before, is
-    7 % low below a relative mode at fs / 10 (the negative control)."""
-    fs = 192e3
+def _analog_errors(sos, kind, f, zeta, fs):
+    """Against the analog oscillator (:func:`scipy.signal.freqs`) up to 0.225 fs, the widest output band
+    (0.45 fs_out at the least oversampling, 2): the largest relative gain error below 0.3 f, and the
+    largest complex error over the band as a fraction of the analog peak."""
     w = 2 * np.pi * f
-    freqs = np.linspace(20.0, fs / 8, 2000)
+    freqs = np.linspace(20.0, 0.225 * fs, 4000)
     analog = signal.freqs(NUMERATORS[kind](w, zeta), [1.0, 2 * zeta * w, w * w], 2 * np.pi * freqs)[1]
-    sos = _biquad(f, zeta, fs, kind)
     digital = signal.freqz(sos[:3], sos[3:], freqs, fs=fs)[1]
     below = freqs < 0.3 * f
-    near = f <= fs / 10 and zeta <= 0.05
-    assert np.max(np.abs(np.abs(digital[below] / analog[below]) - 1)) < (1e-4 if near else 2e-3)
-    assert np.max(np.abs(digital - analog)) < (0.004 if near else 0.01 if zeta <= 0.05 else 0.05) * np.abs(analog).max()
-    poles = np.roots(sos[3:])
+    return (np.max(np.abs(np.abs(digital[below] / analog[below]) - 1)),
+            np.max(np.abs(digital - analog)) / np.abs(analog).max())
+
+
+@pytest.mark.parametrize("kind", NUMERATORS)
+@pytest.mark.parametrize("f, zeta, gain_tol, band_tol", [
+    (3000.0, 0.05, 1e-6, 2e-4), (3000.0, 0.3, 1e-4, 5e-3), (19.2e3, 0.05, 1e-4, 4e-3), (19.2e3, 0.3, 2e-3, 0.035),
+    (43.2e3, 0.05, 2e-3, 0.03), (43.2e3, 0.3, 1e-2, 0.12)])
+def test_biquad_matches_the_analog_oscillator(kind, f, zeta, gain_tol, band_tol):
+    """Exact poles, and the analog response matched below the mode and over the band (fs = 192 kHz;
+    modes to 0.225 fs: inside the widest output band), to the measured errors with a margin. Negative
+    control: scipy's bilinear transform pre-warped at f, the biquad before, fails both bounds for a
+    mode at fs / 10 (6.5 % low below a relative mode there; 3.5 % of the peak over the band)."""
+    fs = 192e3
+    sos = _biquad(f, zeta, fs, kind)
+    gain, band = _analog_errors(sos, kind, f, zeta, fs)
+    assert gain < gain_tol and band < band_tol, (gain, band)
+    w = 2 * np.pi * f
     s_poles = w * (-zeta + np.array([1, -1]) * np.emath.sqrt(zeta**2 - 1))
-    assert np.allclose(np.sort_complex(poles), np.sort_complex(np.exp(s_poles / fs)), rtol=1e-12)
-    if kind == "relative" and f == 19.2e3 and zeta == 0.05:
+    assert np.allclose(np.sort_complex(np.roots(sos[3:])), np.sort_complex(np.exp(s_poles / fs)), rtol=1e-12)
+    if f == 19.2e3 and zeta == 0.05:
         wp = 2 * fs * np.tan(np.pi * f / fs)
         b, a = signal.bilinear(NUMERATORS[kind](wp, zeta), [1.0, 2 * zeta * wp, wp * wp], fs)
-        old = signal.freqz(b, a, freqs, fs=fs)[1]
-        assert np.abs(old[below] / analog[below]).min() < 0.94
+        gain, band = _analog_errors(np.concatenate([b, a]) / a[0], kind, f, zeta, fs)
+        assert gain > gain_tol and band > band_tol, (gain, band)
+
+
+def test_biquad_overdamped_has_its_two_real_poles():
+    fs, f, zeta = 192e3, 5000.0, 2.0
+    w = 2 * np.pi * f
+    poles = np.sort(np.roots(_biquad(f, zeta, fs, "compliance")[3:]).real)
+    assert np.allclose(poles, np.sort(np.exp(w * (-zeta + np.array([1, -1]) * np.sqrt(zeta**2 - 1)) / fs)), rtol=1e-12)
+    assert _analog_errors(_biquad(f, zeta, fs, "compliance"), "compliance", f, zeta, fs)[1] < 1e-3
 
 
 def test_path_mode_closed_form():

@@ -63,7 +63,8 @@ def path_gain(f, modes):
     -----
     :math:`R_k` is the motion of a base-excited oscillator relative to its base per unit of base
     acceleration, as :class:`~datagen.sim.sensors.PathFilter` adds it (continuous time; the
-    simulator's biquads match it below and at each mode, to 0.4 % of its peak response).
+    simulator's biquads match it below and at each mode: within 0.4 % of its peak for a mode at a tenth
+    of the internal rate, 3 % at 0.225 of it; :func:`datagen.sim.sensors._biquad`).
 
     Examples
     --------

@@ -305,7 +305,7 @@ def run_block(md, fm, inp, st, sens_out, force_out, init):
                     io, jn, fo, fn = 0, 0, 0.0, 0.0
                     if smax + dmax > 0.0:  # race surfaces under the ball: outer fixed, inner turning with the ring
                         # the ball's angle in turns once: written into both sums, fast-math let LLVM factor 1/2pi
-                        # out of each (one more multiply per ball, spills; 1.5-3 % of the step)
+                        # out of each (one more multiply per ball, spills; 1.6-3 % of the step)
                         ball_turn = fm.ball_off[b, j] * inv_two_pi
                         a = turn_o + ball_turn
                         xo = (a - np.floor(a)) * n_sf

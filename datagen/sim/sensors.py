@@ -198,11 +198,14 @@ def _biquad(f: float, zeta: float, fs: float, kind: str = "absolute") -> np.ndar
     The poles are exact, ``z = exp(s T)`` (matched z-transform); the numerator matches the analog
     response where the machine's signal lies, below the mode: ``relative``, its double zero at
     ``z = 1`` scaled to the low-frequency asymptote ``s^2 / w^2``; ``absolute`` and ``compliance``, the
-    gain at DC and the complex response at ``f`` (three real conditions, in closed form). For a mode at
-    ``fs / 10`` (``zeta = 0.05``) the gain is within 1e-4 of the analog one below ``0.3 f``, and the
-    response within 0.4 % of its peak up to ``fs / 8``. The bilinear transform pre-warped at ``f`` is
-    exact at ``f`` only: it compresses the frequency axis, and a path mode's share below it, which
-    falls as ``(f_signal / f)^2``, comes out 7 % low for a mode at ``fs / 10``.
+    gain at DC and the complex response at ``f`` (three real conditions, in closed form). Against the
+    analog response up to ``0.225 fs`` (the widest output band: 0.45 ``fs_out`` at the least
+    oversampling, 2), ``zeta = 0.05``: for a mode at ``fs / 10`` the gain is within 1e-4 below ``0.3 f``
+    and the response within 0.4 % of its peak; at ``0.225 fs``, 2e-3 and 3 % (12 % for ``relative``
+    at ``zeta = 0.3``). A mode above the output band reaches it only through its share below the mode,
+    which the numerator keeps. The bilinear transform pre-warped at ``f``, used before, is exact at
+    ``f`` only: it compresses the frequency axis, and a path mode's share below it, which falls as
+    ``(f_signal / f)^2``, comes out 6.5 % low for a mode at ``fs / 10``, 32 % at ``0.225 fs``.
     """
     w, T = 2 * math.pi * f, 1.0 / fs
     root = cmath.sqrt(zeta * zeta - 1.0)

@@ -98,17 +98,14 @@ def _worker_pids() -> list[int]:
 def _dask_cluster(workers: int):
     """``(scheduler address, cluster start-up s, the workers' pids)`` of a fresh LocalCluster of ``workers``
     single-threaded worker processes (fresh workers, as loky's are: they import datagen and load the JIT
-    cache in the build), set up as docs/scaling.md advises: without the MALLOC_TRIM_THRESHOLD_ that
-    distributed's nannies give their workers, which costs a recording 13x the page faults."""
-    import dask
-    from dask.distributed import Client, LocalCluster
+    cache in the build), the cluster ``datagen build --backend dask`` starts without ``--scheduler``
+    (:func:`datagen.dataset.runner.local_dask_cluster`)."""
+    from dask.distributed import Client
 
-    from datagen.dataset.runner import DASK_WORKER_CONFIG
+    from datagen.dataset.runner import local_dask_cluster
 
     t = time.perf_counter()
-    with dask.config.set(DASK_WORKER_CONFIG), \
-            LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+    with local_dask_cluster(workers) as cluster, Client(cluster) as client:
         yield cluster.scheduler_address, time.perf_counter() - t, lambda: list(client.run(os.getpid).values())
 
 

@@ -379,6 +379,17 @@ def _finish(out, manifest, digest, shards, summaries) -> None:
 DASK_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 
 
+def local_dask_cluster(n_workers: int):
+    """A Dask LocalCluster of ``n_workers`` single-threaded worker processes (the compiled loop holds the
+    GIL), started with :data:`DASK_WORKER_CONFIG`: what ``datagen build --backend dask`` uses without
+    ``--scheduler``."""
+    import dask
+    from dask.distributed import LocalCluster
+
+    with dask.config.set(DASK_WORKER_CONFIG):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None)
+
+
 class _backend:
     """joblib backend context: processes on this machine, or a Dask cluster at ``scheduler``; without one,
     a local cluster of ``n_jobs`` single-threaded worker processes (the compiled loop holds the GIL)."""
@@ -391,13 +402,10 @@ class _backend:
 
     def __enter__(self):
         if self.name == "dask":
-            import dask
-            from dask.distributed import Client, LocalCluster
+            from dask.distributed import Client
 
             if self.scheduler is None:
-                with dask.config.set(DASK_WORKER_CONFIG):
-                    self.cluster = LocalCluster(n_workers=self.n_jobs, threads_per_worker=1, processes=True,
-                                                dashboard_address=None)
+                self.cluster = local_dask_cluster(self.n_jobs)
             self.client = Client(self.scheduler or self.cluster)
             self.config = joblib.parallel_config(backend="dask")
             self.config.__enter__()

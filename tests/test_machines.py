@@ -156,6 +156,7 @@ def test_out_of_range_values_name_their_path():
         "bearings.input_de.surface.waviness_orders": (1, "must be >= 2"),
         "sensors.casing_x.path.housing.density_exponent": (3, "must be in [0, 3)"),
         "sensors.casing_x.path.housing.modal_mass": ("0 kg", "must be > 0"),
+        "sensors.casing_x.path.housing.force_density": (-0.1, "must be >= 0"),
     }
     for path, (value, reason) in cases.items():
         with pytest.raises(MachineError) as e:
@@ -183,6 +184,8 @@ def test_cross_checks():
         ("sensors.casing_x.path.f_min", "30 kHz", "sensors.casing_x.path.f_min: 30000 Hz must lie below f_max"),
         ("sensors.casing_x.path.housing.n_modes", 10, "sensors.casing_x.path.housing.n_modes: housing modes are "
          "driven by a bearing pedestal's force, and 'casing' is not a bearing's node"),
+        ("sensors.casing_x.path.housing.force_density", 0.01, "sensors.casing_x.path.housing.force_density: drives "
+         "the housing's modes, and n_modes is 0"),
     ]
     for path, value, start in cases:
         with pytest.raises(MachineError) as e:

@@ -281,3 +281,28 @@ def test_housing_modal_density_and_masses(a):
     cdf = np.log(f / lo) / np.log(hi / lo) if a == 0 else (f**a - lo**a) / (hi**a - lo**a)
     assert np.mean(h.freqs[:, None] < f, axis=0) == pytest.approx(cdf, abs=0.03)
     assert np.median(1 / h.inverse_masses) == pytest.approx(7.0, rel=0.1)
+
+
+def test_housing_background_force_has_the_modal_psd():
+    """Two white forces of one-sided density ``D`` on the housing, ``g_sk`` each source's amplitude in
+    mode ``k`` over its mass: the sensor's PSD is ``D^2 sum_s |sum_k g_sk A_k(i w)|^2`` with
+    ``A_k = s^2 / (s^2 + 2 zeta_k w_k s + w_k^2)``, in every octave of the band (statistical scatter
+    about 2 %); processed in blocks (the states carried)."""
+    fs, D = 192e3, 0.02
+    path = _housing_path(n_modes=8, f_min=1000.0, f_max=8000.0, modal_mass=2.0, damping_ratio=0.05,
+                         force_density=D)
+    h, b = path.housing, path.background
+    y = np.concatenate([path(np.zeros(2**18), np.zeros(2**18)) for _ in range(4)])
+    f, p = signal.welch(y, fs, nperseg=4096)
+    s = 2j * np.pi * f[:, None]
+    A = s**2 / (s**2 + 2 * h.zetas * 2 * np.pi * h.freqs * s + (2 * np.pi * h.freqs) ** 2)
+    expected = D**2 * np.sum(np.abs(A @ b.gains.T) ** 2, axis=1)
+    for lo in 500.0 * 2.0 ** np.arange(6):
+        band = (f >= lo) & (f < 2 * lo)
+        assert p[band].mean() == pytest.approx(expected[band].mean(), rel=0.06), lo
+    assert not np.any(path(np.zeros(1000), np.zeros(1000)) == 0.0)
+
+
+def test_housing_without_background_force_is_silent():
+    path = _housing_path(n_modes=8, f_min=1000.0, f_max=8000.0)
+    assert path.background is None and np.array_equal(path(np.ones(100), np.zeros(100)), np.ones(100))

@@ -108,6 +108,7 @@ def machine_sources(c: Calibration, machine_name: str, values: dict, date: str) 
                                  f"{' and '.join(froms)} (nominal {np.median([r.nominal_hz for r in c.recordings]):g} Hz)")
     for key, drawn in (("path.n_modes", "path"), ("path.housing.n_modes", "housing")):
         out[f"sensors.{c.sensor}.{key}"] = f"{fit} (no drawn {drawn} modes: the fitted modes replace them)"
+    out[f"sensors.{c.sensor}.path.housing.force_density"] = f"{fit} (no housing modes to carry it: the fitted floor and modes stand for it)"
     return out
 
 

@@ -140,7 +140,7 @@ def fixed_path(path, modes=()):
     measured machine has its own resonances, not a new random draw of them in every recording: the
     fitted modes stand for all of them (path and housing alike; a PSD cannot tell which of the two
     parallel paths a resonance lies on)."""
-    housing = dataclasses.replace(path.housing, n_modes=0)
+    housing = dataclasses.replace(path.housing, n_modes=0, force_density=0.0)  # no modes to carry it
     return dataclasses.replace(path, n_modes=0, modes=tuple(modes), housing=housing)
 
 

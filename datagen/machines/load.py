@@ -505,6 +505,8 @@ def _check_sensors(m: Machine) -> list[str]:
         if housing.n_modes and part not in m.bearings:
             out.append(f"sensors.{name}.path.housing.n_modes: housing modes are driven by a bearing pedestal's "
                        f"force, and {s.node!r} is not a bearing's node")
+        if housing.force_density and not housing.n_modes:
+            out.append(f"sensors.{name}.path.housing.force_density: drives the housing's modes, and n_modes is 0")
         out += [f"sensors.{name}.path.modes.{i}.frequency: {mode.frequency:g} Hz must lie below the output Nyquist "
                 f"frequency ({m.operating.fs_out / 2:g} Hz)" for i, mode in enumerate(s.path.modes)
                 if not mode.frequency < m.operating.fs_out / 2]

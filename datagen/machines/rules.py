@@ -98,6 +98,7 @@ SPEC: dict[type, dict[str, tuple[str | None, _Rule | None]]] = {
         "mass_spread": ("dimensionless", NON_NEGATIVE),
         "damping_ratio": ("dimensionless", _Rule(lambda v: 0 < v < 1, "must be in (0, 1)")),
         "damping_spread": ("dimensionless", NON_NEGATIVE),
+        "force_density": ("force density", NON_NEGATIVE),
     },
     PathMode: {
         "frequency": ("frequency", POSITIVE),

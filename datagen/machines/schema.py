@@ -164,7 +164,11 @@ class HousingModes:
     in ``[f_min, f_max]`` with ``N(< f) ~ f^density_exponent`` (1: as many per hertz everywhere, as a
     plate; 2: density growing with frequency, as a solid; 0: log-uniform, as many per octave), damping
     ratios log-normal about ``damping_ratio``, effective modal masses at the sensor ``m_k`` log-normal
-    about ``modal_mass`` (``mass_spread``: the mode shapes' random amplitude at the two points)."""
+    about ``modal_mass`` (``mass_spread``: the mode shapes' random amplitude at the two points).
+    ``force_density``: the machine around the housing (motor, coupling, foundation) shaking it with
+    white forces at two points, whose modal amplitudes are drawn per mode (standard normal): the
+    sensor's broadband floor, carried by the same modes (accelerance ``sum_k g_k / m_k`` above them).
+    It is the same for every class, so it is no class cue."""
 
     n_modes: int = 0
     f_min: float = 200.0  # Hz
@@ -174,6 +178,7 @@ class HousingModes:
     mass_spread: float = 1.0  # std of ln(m_k)
     damping_ratio: float = 0.03  # median
     damping_spread: float = 0.4  # std of ln(damping ratio)
+    force_density: float = 0.0  # N/sqrt(Hz), one-sided, per source
 
 
 @dataclass(frozen=True)

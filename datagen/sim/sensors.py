@@ -100,7 +100,7 @@ class PathFilter:
         self.modes = np.array([_biquad(f, z, fs, "relative") for f, z in zip(self.freqs, self.zetas)]).reshape(-1, 6)
         self.zi = np.zeros((path.n_modes, 2))
         self.angles = rng.uniform(-1.0, 1.0, path.n_modes) * path.cross_coupling * math.pi / 2
-        self.housing = None
+        self.housing = self.background = None
         if housing.n_modes:
             freqs, zetas, inverse_masses = _draw_modes(
                 rng, housing.n_modes, housing.f_min, min(housing.f_max, 0.45 * fs), housing.density_exponent,
@@ -110,6 +110,8 @@ class PathFilter:
             self.housing = _Modes(freqs, zetas, inverse_masses, angles,
                                   np.array([_biquad(f, z, fs, "compliance") for f, z in zip(freqs, zetas)]),
                                   np.zeros((housing.n_modes, 2)))
+            if housing.force_density:
+                self.background = _background(self.housing, housing.force_density, fs, rng)
         self.mount = None
         if sensor.mount_frequency is not None and sensor.mount_frequency < 0.45 * fs:
             self.mount = _biquad(sensor.mount_frequency, sensor.mount_damping_ratio, fs)[None]
@@ -138,6 +140,10 @@ class PathFilter:
             h = self.housing
             y += _parallel_modes(h.sos, h.inverse_masses * np.cos(h.angles), h.inverse_masses * np.sin(h.angles),
                                  support, support_cross, h.zi)
+        if self.background is not None:
+            b = self.background
+            force = b.rng.standard_normal((2, len(x))) * b.std
+            y += _parallel_modes(b.sos, b.gains[0], b.gains[1], force[0], force[1], b.zi)
         if self.mount is not None:
             y, self.mount_zi = signal.sosfilt(self.mount, y, zi=self.mount_zi)
         return y
@@ -150,6 +156,24 @@ class _Modes(NamedTuple):
     angles: np.ndarray  # rad off the sensor axis
     sos: np.ndarray  # (n, 6)
     zi: np.ndarray  # (n, 2), carried between blocks
+
+
+class _Sources(NamedTuple):
+    sos: np.ndarray  # (n, 6) each mode's accelerance per unit modal force, s^2 / (s^2 + 2 zeta w s + w^2)
+    gains: np.ndarray  # (2, n) each source's modal amplitude over the modal mass (1/kg)
+    zi: np.ndarray  # (n, 2)
+    std: float  # N, each source's force per internal sample
+    rng: np.random.Generator
+
+
+def _background(modes: _Modes, force_density: float, fs: float, rng: np.random.Generator) -> _Sources:
+    """Two white forces of ``force_density`` (N/sqrt(Hz), one-sided, to ``fs / 2``) on the housing,
+    through its ``modes``: each source drives mode ``k`` with a standard-normal amplitude over the
+    mode's mass, independent of the bearing's."""
+    gains = rng.standard_normal((2, len(modes.freqs))) * modes.inverse_masses
+    sos = np.array([_biquad(f, z, fs, "relative") for f, z in zip(modes.freqs, modes.zetas)])
+    return _Sources(sos, gains, np.zeros((len(modes.freqs), 2)), force_density * math.sqrt(fs / 2),
+                    np.random.default_rng(rng.integers(2**63)))
 
 
 def _draw_modes(rng: np.random.Generator, n: int, f_min: float, f_max: float, density_exponent: float,

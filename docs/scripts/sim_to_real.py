@@ -17,13 +17,14 @@ measured data set. Used for docs/realism.md.
 
 Steps, each skipped when its output is already in ``--work``:
 
-1. ``datagen build manifests/<uestc|mfpt>_bearing_sim.yaml`` into ``--sim`` (default ``WORK/sim``);
+1. ``datagen build manifests/<uestc|mfpt>_bearing_sim.yaml`` into ``--sim`` (default ``WORK/sim``; with
+   ``--fs-out HZ`` a copy of it at that output rate, ``WORK/manifest.yaml``);
 2. ``datagen import`` of the measured files (a CSV listing with a label and speed per file) into
    ``WORK/real``, all in the ``test`` split;
 3. ``python -m training.train`` on the simulated data (its default model: wdcnn, speccnn for ``--input
    logspec``; model selection on its
-   validation split only); ``--input``, ``--band``/``--order-domain`` and ``--augment`` are passed through, and with
-   ``--adapt adabn|coral|dann`` the measured test recordings are the unlabelled target (``--target WORK/real``:
+   validation split only); ``--input``, ``--band``/``--order-domain``, ``--augment`` and ``--fs`` (a training
+   rate: both sides resampled to it) are passed through, and with ``--adapt adabn|coral|dann`` the measured test recordings are the unlabelled target (``--target WORK/real``:
    their windows, never their labels, are seen in training), or with ``--adapt-on GLOB...`` other measured
    files, imported into ``WORK/target`` (see docs/sim2real.md);
 4. ``python -m training.evaluate`` on every measured recording into ``WORK/eval``;
@@ -174,6 +175,17 @@ def second_half_listing(listing: Path, out: Path, fs_key: str, key: str, every: 
     return half_listing
 
 
+def at_output_rate(manifest: Path, fs_out: float, out: Path) -> Path:
+    """A copy of ``manifest`` in ``out`` whose ``signal.fs_out`` is ``fs_out`` (Hz): the same machines,
+    faults and randomization simulated at another output rate."""
+    import yaml
+
+    tree = yaml.safe_load(manifest.read_text())
+    tree["signal"]["fs_out"] = fs_out
+    out.write_text(yaml.safe_dump(tree, sort_keys=False))
+    return out
+
+
 def print_metrics(title: str, m: dict) -> None:
     names = m["label_names"]
     print(f"\n{title}: n = {m['n']}, accuracy {m['accuracy']:.3f}, balanced accuracy {m['balanced_accuracy']:.3f}, "
@@ -196,6 +208,10 @@ def main(argv=None) -> int:
     p.add_argument("--work", type=Path, required=True, help="output folder, e.g. runs/s2r-uestc")
     p.add_argument("--sim", type=Path, help="simulated dataset (default WORK/sim, built from the manifest if missing)")
     p.add_argument("--manifest", type=Path, help="default manifests/<source>_bearing_sim.yaml")
+    p.add_argument("--fs-out", type=float, metavar="HZ", help="build the manifest at this output rate (a copy with "
+                   "signal.fs_out changed, WORK/manifest.yaml)")
+    p.add_argument("--fs", type=float, metavar="HZ", help="training.train --fs: train at this rate, the simulated "
+                   "and the measured recordings resampled to it")
     p.add_argument("--jobs", type=int, default=2, help="build jobs (default %(default)s)")
     p.add_argument("--epochs", type=int, default=30)
     p.add_argument("--patience", type=int, default=10)
@@ -226,6 +242,9 @@ def main(argv=None) -> int:
     datagen = [sys.executable, "-m", "datagen.cli"]
 
     if not (sim / "dataset.json").exists():
+        if a.fs_out:
+            work.mkdir(parents=True, exist_ok=True)
+            manifest = at_output_rate(manifest, a.fs_out, work / "manifest.yaml")
         run(datagen + ["build", manifest, "--jobs", a.jobs, "--out", sim, "--quiet"])
 
     key, fs_key = ("Data", "SampleFrequency") if a.source == "uestc" else ("bearing.gs", "bearing.sr")
@@ -253,7 +272,8 @@ def main(argv=None) -> int:
 
     if not (run_dir / "model.pt").exists():
         extra = (["--band", *a.band] if a.band else []) + (["--order-domain", a.order_domain] if a.order_domain else []) \
-            + (["--target", target, "--adapt", a.adapt] if a.adapt else []) + (["--augment", *a.augment] if a.augment else [])
+            + (["--target", target, "--adapt", a.adapt] if a.adapt else []) + (["--augment", *a.augment] if a.augment else []) \
+            + (["--fs", a.fs] if a.fs else [])
         run([sys.executable, "-m", "training.train", "--data", sim, "--out", run_dir,  # training's model for the input
              "--epochs", a.epochs, "--patience", a.patience, "--seed", a.seed, "--device", "cpu", "--quiet",
              "--input", a.input, *extra])

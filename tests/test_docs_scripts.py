@@ -81,13 +81,15 @@ def test_the_mfpt_calibration_imports_the_first_halves_and_keeps_the_load_zone_r
     assert any(r.match("bearings.test.surface.ovality") for r in cal.OVALITY_SIDE)
 
 
-def test_a_manifest_at_another_output_rate_changes_only_its_rate(tmp_path):
+def test_a_manifest_variant_changes_only_its_rate_and_seed(tmp_path):
     import yaml
 
     s2r = _script("sim_to_real")
     source = SCRIPTS.parents[1] / "manifests" / "uestc_bearing_sim.yaml"
-    copy = yaml.safe_load(s2r.at_output_rate(source, 12000.0, tmp_path / "manifest.yaml").read_text())
     original = yaml.safe_load(source.read_text())
+    copy = yaml.safe_load(s2r.manifest_variant(source, tmp_path / "m.yaml", fs_out=12000.0).read_text())
     assert copy["signal"]["fs_out"] == 12000.0 and original["signal"]["fs_out"] == 20000
-    copy["signal"]["fs_out"] = original["signal"]["fs_out"]
-    assert copy == original
+    redrawn = yaml.safe_load(s2r.manifest_variant(source, tmp_path / "m.yaml", seed=7).read_text())
+    assert redrawn["seed"] == 7 != original["seed"]
+    copy["signal"]["fs_out"], redrawn["seed"] = original["signal"]["fs_out"], original["seed"]
+    assert copy == original == redrawn

@@ -18,7 +18,8 @@ measured data set. Used for docs/realism.md.
 Steps, each skipped when its output is already in ``--work``:
 
 1. ``datagen build manifests/<uestc|mfpt>_bearing_sim.yaml`` into ``--sim`` (default ``WORK/sim``; with
-   ``--fs-out HZ`` a copy of it at that output rate, ``WORK/manifest.yaml``);
+   ``--fs-out HZ`` or ``--manifest-seed N`` a copy of it at that output rate or with that seed,
+   ``WORK/manifest.yaml``);
 2. ``datagen import`` of the measured files (a CSV listing with a label and speed per file) into
    ``WORK/real``, all in the ``test`` split;
 3. ``python -m training.train`` on the simulated data (its default model: wdcnn, speccnn for ``--input
@@ -175,13 +176,16 @@ def second_half_listing(listing: Path, out: Path, fs_key: str, key: str, every: 
     return half_listing
 
 
-def at_output_rate(manifest: Path, fs_out: float, out: Path) -> Path:
-    """A copy of ``manifest`` in ``out`` whose ``signal.fs_out`` is ``fs_out`` (Hz): the same machines,
-    faults and randomization simulated at another output rate."""
+def manifest_variant(manifest: Path, out: Path, fs_out: float | None = None, seed: int | None = None) -> Path:
+    """A copy of ``manifest`` in ``out`` with ``signal.fs_out`` (Hz) and the draws' ``seed`` replaced where
+    given: the same machines, faults and randomization simulated at another output rate, or drawn anew."""
     import yaml
 
     tree = yaml.safe_load(manifest.read_text())
-    tree["signal"]["fs_out"] = fs_out
+    if fs_out is not None:
+        tree["signal"]["fs_out"] = fs_out
+    if seed is not None:
+        tree["seed"] = seed
     out.write_text(yaml.safe_dump(tree, sort_keys=False))
     return out
 
@@ -210,6 +214,8 @@ def main(argv=None) -> int:
     p.add_argument("--manifest", type=Path, help="default manifests/<source>_bearing_sim.yaml")
     p.add_argument("--fs-out", type=float, metavar="HZ", help="build the manifest at this output rate (a copy with "
                    "signal.fs_out changed, WORK/manifest.yaml)")
+    p.add_argument("--manifest-seed", type=int, metavar="N", help="build the manifest with this seed: another draw of "
+                   "its recordings (a copy, WORK/manifest.yaml)")
     p.add_argument("--fs", type=float, metavar="HZ", help="training.train --fs: train at this rate, the simulated "
                    "and the measured recordings resampled to it")
     p.add_argument("--jobs", type=int, default=2, help="build jobs (default %(default)s)")
@@ -242,9 +248,9 @@ def main(argv=None) -> int:
     datagen = [sys.executable, "-m", "datagen.cli"]
 
     if not (sim / "dataset.json").exists():
-        if a.fs_out:
+        if a.fs_out or a.manifest_seed is not None:
             work.mkdir(parents=True, exist_ok=True)
-            manifest = at_output_rate(manifest, a.fs_out, work / "manifest.yaml")
+            manifest = manifest_variant(manifest, work / "manifest.yaml", a.fs_out, a.manifest_seed)
         run(datagen + ["build", manifest, "--jobs", a.jobs, "--out", sim, "--quiet"])
 
     key, fs_key = ("Data", "SampleFrequency") if a.source == "uestc" else ("bearing.gs", "bearing.sr")

@@ -85,6 +85,9 @@ class PathFilter:
     ``A_j(s) = s^2 / (m_j (s^2 + 2 zeta_j w_j s + w_j^2))``: they carry the bearing's force to the
     sensor below the pedestal's own mode too, where its motion ``x`` is small. They take ``F''`` (the
     model gives accelerations; ``s^2 F`` through ``1 / (m_j (s^2 + ...))`` is the same filter, proper).
+    With the housing's ``force_density``, two white forces ``W_1, W_2`` of the machine around the housing
+    add ``sum_j A_j(s) (g_1j W_1 + g_2j W_2)`` through the same modes (:func:`_background`;
+    ``g`` standard normal per mode, drawn once): a broadband floor, the same for every class.
     The mounting is a base-excited oscillator, ``H_mount(s) = (2 zeta w s + w^2) / (s^2 + 2 zeta w s + w^2)``.
     Modes are drawn per recording from the sensor's :class:`~datagen.machines.schema.TransferPath`
     ranges with ``rng``, below ``0.45 fs``. The path's fixed ``modes``

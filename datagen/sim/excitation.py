@@ -85,13 +85,19 @@ class Excitation:
         return out
 
 
+def white_std(density, fs: float):
+    """Standard deviation per sample at rate ``fs`` of white noise of one-sided density ``density``
+    (per sqrt(Hz)), flat to ``fs / 2``: ``density sqrt(fs / 2)``."""
+    return np.asarray(density, float) * math.sqrt(fs / 2.0)
+
+
 class WhiteForce:
     """Independent white Gaussian forces of ``density`` (N/sqrt(Hz), one or one per channel) at sample
     rate ``fs``; consecutive blocks share their end points (a block of ``n`` values starts with the last
     of the previous one)."""
 
     def __init__(self, density, fs: float, n_channels: int, rng: np.random.Generator):
-        self.std, self.n, self.rng = np.asarray(density, float) * math.sqrt(fs / 2.0), n_channels, rng
+        self.std, self.n, self.rng = white_std(density, fs), n_channels, rng
         self.last = self.std * rng.standard_normal(n_channels)
 
     def block(self, n: int) -> np.ndarray:

@@ -11,6 +11,8 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import signal
 
+from .excitation import white_std
+
 
 def antialias_filter(oversampling: int, passband: float = 0.45, attenuation_db: float = 90.0,
                      stopband: float = 0.55) -> np.ndarray:
@@ -175,7 +177,7 @@ def _background(modes: _Modes, force_density: float, fs: float, rng: np.random.G
     mode's mass, independent of the bearing's."""
     gains = rng.standard_normal((2, len(modes.freqs))) * modes.inverse_masses
     sos = np.array([_biquad(f, z, fs, "relative") for f, z in zip(modes.freqs, modes.zetas)])
-    return _Sources(sos, gains, np.zeros((len(modes.freqs), 2)), force_density * math.sqrt(fs / 2),
+    return _Sources(sos, gains, np.zeros((len(modes.freqs), 2)), float(white_std(force_density, fs)),
                     np.random.default_rng(rng.integers(2**63)))
 
 
